@@ -1,0 +1,1 @@
+//! `wetgran bridge` (in progress).

@@ -1,0 +1,3 @@
+//! The `wetgran` command line.
+pub mod bridge;
+pub mod network;

@@ -1,0 +1,1 @@
+//! `wetgran network` (in progress).

@@ -1,0 +1,1 @@
+//! Cell-grid broad phase.

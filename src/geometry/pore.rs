@@ -1,0 +1,1 @@
+//! Pore-body and throat geometry of the Delaunay network (in progress).

@@ -1,0 +1,2 @@
+//! Files: checkpoints, series, summaries, VTK.
+pub mod vtk;

@@ -1,0 +1,1 @@
+//! VTK XML (.vtu) writer (in progress).

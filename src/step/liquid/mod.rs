@@ -1,0 +1,2 @@
+//! Liquid phase: laws, bridge tables, pressures, transport.
+pub mod laws;

@@ -1,0 +1,2 @@
+//! The time step.
+pub mod liquid;
