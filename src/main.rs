@@ -1,1 +1,122 @@
-fn main() {}
+//! The `wetgran` command. Every error is one line on stderr and a non-zero exit.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use wetgran::io::checkpoint;
+use wetgran::run::{RunOptions, Runner};
+use wetgran::scenario::Scenario;
+
+#[derive(Parser)]
+#[command(
+    name = "wetgran",
+    version,
+    about = "Grain-resolved simulation of wet granular matter"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario into a run folder (summary.json, series.csv, checkpoints/).
+    Run {
+        scenario: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Stop after this step even if phases remain.
+        #[arg(long)]
+        until_step: Option<u64>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Continue a run from a checkpoint.
+    Resume {
+        checkpoint: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        until_step: Option<u64>,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Print a checkpoint's world digest (last line) after verifying it.
+    Digest { file: PathBuf },
+    /// Print a checkpoint's header.
+    Info { file: PathBuf },
+}
+
+fn main() -> ExitCode {
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("wetgran: internal error (please report): {info}");
+    }));
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let msg = format!("{e:#}").replace('\n', " ");
+            eprintln!("wetgran: error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            until_step,
+            quiet,
+        } => {
+            let sc = Scenario::load(&scenario)?;
+            let mut r = Runner::new(sc, &out)?;
+            let o = r.run(&RunOptions {
+                until_step,
+                progress: !quiet,
+            })?;
+            println!(
+                "{} steps to step {} ({}); digest {}; outputs in {}",
+                o.final_step,
+                o.final_step,
+                if o.finished { "finished" } else { "stopped" },
+                o.final_digest,
+                out.display()
+            );
+        }
+        Command::Resume {
+            checkpoint,
+            out,
+            until_step,
+            quiet,
+        } => {
+            let mut r = Runner::resume(&checkpoint, &out)?;
+            let from = r.world.clock.step;
+            let o = r.run(&RunOptions {
+                until_step,
+                progress: !quiet,
+            })?;
+            println!(
+                "resumed at step {from}, now at step {} ({}); digest {}; outputs in {}",
+                o.final_step,
+                if o.finished { "finished" } else { "stopped" },
+                o.final_digest,
+                out.display()
+            );
+        }
+        Command::Digest { file } => {
+            let ck = checkpoint::load(&file)?;
+            for (name, d) in &ck.header.sections {
+                println!("{name} {d}");
+            }
+            println!("{}", ck.header.world_digest);
+        }
+        Command::Info { file } => {
+            let h = checkpoint::read_header(&file)?;
+            println!("{}", serde_json::to_string_pretty(&h)?);
+        }
+    }
+    Ok(())
+}

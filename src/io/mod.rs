@@ -1,2 +1,3 @@
 //! Files: checkpoints, series, summaries, VTK.
+pub mod checkpoint;
 pub mod vtk;

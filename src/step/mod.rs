@@ -1,2 +1,127 @@
-//! The time step.
+//! The time step: one function that spells out the stage order (DESIGN.md §3).
+//!
+//! ```text
+//! 0 scenario hook → 1 detect → 2 external forces → 3 NLGS → 4 integrate + walls
+//!   → 5 liquid geometry/pressures → 6 liquid transport → 7 events → 8 clock
+//! ```
+//! Nothing else advances time. Stages with nothing to do return at once: a dry scene pays
+//! for no liquid work.
+
+pub mod events;
 pub mod liquid;
+pub mod solid;
+
+use crate::params::Params;
+use crate::world::World;
+use solid::integrate::SolidStats;
+use solid::nlgs::SolveReport;
+use std::time::{Duration, Instant};
+
+/// Wall time spent in each stage (never feeds the physics).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StageTimers {
+    pub detect: Duration,
+    pub external: Duration,
+    pub nlgs: Duration,
+    pub integrate: Duration,
+    pub liquid: Duration,
+    pub events: Duration,
+}
+
+impl StageTimers {
+    pub fn named(&self) -> [(&'static str, Duration); 6] {
+        [
+            ("detect", self.detect),
+            ("external", self.external),
+            ("nlgs", self.nlgs),
+            ("integrate", self.integrate),
+            ("liquid", self.liquid),
+            ("events", self.events),
+        ]
+    }
+}
+
+/// What the last step did, for outputs and diagnostics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepStats {
+    pub solve: SolveReport,
+    pub solid: SolidStats,
+}
+
+/// Scratch space, rebuilt from `World` at any step; never saved.
+#[derive(Default, Debug)]
+pub struct Workspace {
+    pub solid: solid::SolidWorkspace,
+    pub stats: StepStats,
+    pub timers: StageTimers,
+    /// Solver totals over the run (for summaries).
+    pub total_sweeps: u64,
+    pub unconverged_steps: u64,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum StepError {
+    #[error("the run has finished its last phase at step {step}")]
+    Finished { step: u64 },
+    #[error(
+        "non-finite velocity of body {body} in step {step} (the state before the step is kept)"
+    )]
+    NonFinite { step: u64, body: usize },
+}
+
+/// Advances the world by one time step. On error the world is left as it was before the step.
+pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<(), StepError> {
+    let sp = &params.solver;
+    if crate::scenario::phases::finished(world, params) {
+        return Err(StepError::Finished {
+            step: world.clock.step,
+        });
+    }
+    let before = (
+        world.rng.solver.clone(),
+        world.phase.clone(),
+        world.law.clone(),
+        world.walls.clone(),
+    );
+    crate::scenario::phases::begin_step(world, params);
+
+    let t = Instant::now();
+    solid::detect::detect(world, sp, &mut ws.solid);
+    ws.timers.detect += t.elapsed();
+
+    let t = Instant::now();
+    solid::detect::free_velocities(world, &mut ws.solid);
+    ws.timers.external += t.elapsed();
+
+    let t = Instant::now();
+    solid::nlgs::prepare(world, sp, &mut ws.solid);
+    ws.stats.solve = solid::nlgs::solve_contacts(sp, &mut ws.solid);
+    ws.timers.nlgs += t.elapsed();
+
+    let t = Instant::now();
+    if let Some(body) = solid::integrate::first_non_finite(&ws.solid) {
+        (world.rng.solver, world.phase, world.law, world.walls) = before;
+        return Err(StepError::NonFinite {
+            step: world.clock.step,
+            body,
+        });
+    }
+    solid::integrate::commit(world, &mut ws.solid, &mut ws.stats.solid);
+    ws.timers.integrate += t.elapsed();
+
+    let t = Instant::now();
+    liquid::update(world, params);
+    ws.timers.liquid += t.elapsed();
+
+    let t = Instant::now();
+    events::resolve(world, params);
+    ws.timers.events += t.elapsed();
+
+    ws.total_sweeps += ws.stats.solve.sweeps as u64;
+    if !ws.stats.solve.converged {
+        ws.unconverged_steps += 1;
+    }
+    world.clock.step += 1;
+    crate::scenario::phases::end_step(world, params);
+    Ok(())
+}

@@ -1,0 +1,67 @@
+//! Immutable run parameters (from the scenario), with their defaults.
+
+use serde::{Deserialize, Serialize};
+
+/// Order in which the Gauss–Seidel sweep visits the contacts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepOrder {
+    /// One random permutation per step, drawn from the world's solver stream (the paper's
+    /// "random order"; avoids a directional bias of a fixed order).
+    Random,
+    /// Greedy colouring of the contact graph, colours in order, contacts of a colour in key
+    /// order: consecutive updates share no particle, which breaks the latency chain.
+    Coloured,
+    /// Canonical (i, j) key order.
+    Sorted,
+}
+
+/// Contact Dynamics solver settings. The convergence norm and tolerance are explicit and are
+/// reported with every result (LMGC90 style).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverParams {
+    /// Stop when Σ|ΔP| / Σ|P| over one sweep is below this (relative L1 impulse change) ...
+    pub tolerance: f64,
+    /// ... and max|ΔP| / mean|P| (over loaded contacts) is below this.
+    pub max_norm_tolerance: f64,
+    /// Convergence is evaluated every this many sweeps.
+    pub check_interval: u32,
+    pub min_sweeps: u32,
+    pub max_sweeps: u32,
+    pub order: SweepOrder,
+    /// Under-relaxation of each local solve, in (0, 1]; 1 = plain NLGS.
+    pub relaxation: f64,
+    /// Pairs with gap below this (plus the velocity term) enter the contact list.
+    pub alert_distance: f64,
+    /// Added to the alert distance: factor × (largest relative speed bound) × dt.
+    pub alert_velocity_factor: f64,
+    /// Largest separating speed by which an existing overlap is corrected in one step
+    /// (None = correct it fully within the step).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_correction_speed: Option<f64>,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        SolverParams {
+            tolerance: 1e-5,
+            max_norm_tolerance: 1e-3,
+            check_interval: 10,
+            min_sweeps: 10,
+            max_sweeps: 2000,
+            order: SweepOrder::Random,
+            relaxation: 1.0,
+            alert_distance: 0.02,
+            alert_velocity_factor: 3.0,
+            max_correction_speed: None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Params {
+    pub solver: SolverParams,
+    /// The scenario's phases (settings and stop criteria), applied by stage 0.
+    pub phases: Vec<crate::scenario::PhaseSpec>,
+}

@@ -1,0 +1,365 @@
+//! Running a scenario: the step loop with its observers (series, checkpoints, progress,
+//! summary). Observers only read the state between steps.
+
+use crate::diag::{hex, observe::observe, section_digests, world_digest};
+use crate::io::checkpoint::{self, CheckpointError};
+use crate::params::Params;
+use crate::scenario::{phases, Scenario};
+use crate::step::{self, StepError, Workspace};
+use crate::world::World;
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    #[error("{error}; last good state saved to {saved}")]
+    Step { error: StepError, saved: String },
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Options of one invocation.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Stop after this step even if phases remain.
+    pub until_step: Option<u64>,
+    /// Show progress on stderr.
+    pub progress: bool,
+}
+
+/// What a run did.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    pub final_step: u64,
+    pub final_digest: String,
+    pub finished: bool,
+    pub checkpoints: Vec<PathBuf>,
+}
+
+pub struct Runner {
+    pub scenario: Scenario,
+    pub params: Params,
+    pub world: World,
+    pub ws: Workspace,
+    out: PathBuf,
+    scenario_toml: String,
+    scenario_hash: String,
+    series: std::fs::File,
+    wall_names: Vec<String>,
+    phase_log: Vec<(String, u64, Option<u64>)>,
+    checkpoints: Vec<PathBuf>,
+    started_at_step: u64,
+}
+
+impl Runner {
+    /// A new run of `scenario` from step 0 into `out`.
+    pub fn new(scenario: Scenario, out: &Path) -> Result<Runner, RunError> {
+        let world = crate::scenario::build_world(&scenario).map_err(|e| RunError::Io {
+            path: scenario.name.clone(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        Self::with_world(scenario, world, out)
+    }
+
+    /// Continues from a checkpoint into `out` (which may be the original run folder: the
+    /// series is cut back to the checkpoint's step and continued).
+    pub fn resume(ckpt: &Path, out: &Path) -> Result<Runner, RunError> {
+        let ck = checkpoint::load(ckpt)?;
+        let scenario = Scenario::parse(
+            &ck.scenario_toml,
+            &format!("{} (embedded scenario)", ckpt.display()),
+        )
+        .map_err(|e| CheckpointError::Corrupted {
+            path: ckpt.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        if scenario.hash_hex() != ck.header.scenario_hash {
+            return Err(CheckpointError::ScenarioMismatch {
+                path: ckpt.display().to_string(),
+                expected: scenario.hash_hex(),
+                found: ck.header.scenario_hash,
+            }
+            .into());
+        }
+        Self::with_world(scenario, ck.world, out)
+    }
+
+    fn with_world(scenario: Scenario, world: World, out: &Path) -> Result<Runner, RunError> {
+        std::fs::create_dir_all(out.join("checkpoints")).map_err(io_err(out))?;
+        let scenario_toml = scenario.resolved_toml();
+        let scenario_hash = scenario.hash_hex();
+        let resolved = out.join("scenario.resolved.toml");
+        std::fs::write(&resolved, &scenario_toml).map_err(io_err(&resolved))?;
+        let wall_names: Vec<String> = world.walls.iter().map(|w| w.name.clone()).collect();
+        let series_path = out.join("series.csv");
+        let header = series_header(&wall_names);
+        // Keep rows up to the starting step (resume into the same folder), drop the rest.
+        let mut kept = String::new();
+        if let Ok(old) = std::fs::read_to_string(&series_path) {
+            let mut lines = old.lines();
+            if lines.next() == Some(header.as_str()) {
+                for l in lines {
+                    let step: Option<u64> = l.split(',').next().and_then(|s| s.parse().ok());
+                    if step.is_some_and(|s| s <= world.clock.step) {
+                        kept.push_str(l);
+                        kept.push('\n');
+                    }
+                }
+            }
+        }
+        let mut series = std::fs::File::create(&series_path).map_err(io_err(&series_path))?;
+        writeln!(series, "{header}").map_err(io_err(&series_path))?;
+        series
+            .write_all(kept.as_bytes())
+            .map_err(io_err(&series_path))?;
+        let params = scenario.params();
+        let started_at_step = world.clock.step;
+        let phase_name = phases::current_name(&world, &params).to_string();
+        Ok(Runner {
+            scenario,
+            params,
+            world,
+            ws: Workspace::default(),
+            out: out.to_path_buf(),
+            scenario_toml,
+            scenario_hash,
+            series,
+            wall_names,
+            phase_log: vec![(phase_name, started_at_step, None)],
+            checkpoints: Vec::new(),
+            started_at_step,
+        })
+    }
+
+    fn save(&mut self, name: &str) -> Result<PathBuf, RunError> {
+        let path = self.out.join("checkpoints").join(name);
+        let phase = phases::current_name(&self.world, &self.params).to_string();
+        checkpoint::save(
+            &path,
+            &self.world,
+            &self.scenario.name,
+            &self.scenario_toml,
+            &self.scenario_hash,
+            &phase,
+        )?;
+        self.checkpoints.push(path.clone());
+        Ok(path)
+    }
+
+    fn write_row(&mut self) -> Result<(), RunError> {
+        let o = observe(&self.world, &self.ws.stats);
+        let s = &self.ws.stats;
+        let mut row = String::new();
+        let _ = write!(
+            row,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            o.step,
+            o.time,
+            self.world.phase.index,
+            o.kinetic_energy,
+            s.solve.contacts,
+            s.solid.closed,
+            s.solve.sweeps,
+            s.solve.residual,
+            s.solve.residual_max,
+            s.solve.converged as u8,
+            s.solid.sliding_fraction,
+            s.solid.max_penetration,
+            o.extents[0],
+            o.extents[1],
+            o.extents[2],
+            o.volume,
+            o.solid_fraction
+        );
+        for (w, st) in o.wall_stress.iter().enumerate() {
+            let _ = write!(row, ",{},{}", self.world.walls[w].offset, st);
+        }
+        let path = self.out.join("series.csv");
+        writeln!(self.series, "{row}").map_err(io_err(&path))
+    }
+
+    /// Steps until the last phase ends (or `until_step`), with the observers.
+    pub fn run(&mut self, opts: &RunOptions) -> Result<RunOutcome, RunError> {
+        let t0 = Instant::now();
+        let total = self.expected_steps(opts);
+        let bar = progress_bar(opts.progress, total);
+        let mut last_line = Instant::now();
+        let out = &self.out.clone();
+        let every = self.scenario.output.series_every;
+        let ck_every = self.scenario.output.checkpoint_every;
+        if self.world.clock.step == 0 && !phases::finished(&self.world, &self.params) {
+            self.save(&format!("ckpt_{:010}.wgc", 0))?;
+        }
+        loop {
+            if phases::finished(&self.world, &self.params)
+                || opts.until_step.is_some_and(|u| self.world.clock.step >= u)
+            {
+                break;
+            }
+            if let Err(error) = step::step(&mut self.world, &self.params, &mut self.ws) {
+                let saved = self.save("last_good.wgc")?;
+                self.write_summary(t0, false, Some(&error.to_string()))?;
+                return Err(RunError::Step {
+                    error,
+                    saved: saved.display().to_string(),
+                });
+            }
+            let step = self.world.clock.step;
+            let phase_end = self.world.phase.ended;
+            if step.is_multiple_of(every) || phase_end {
+                self.write_row()?;
+            }
+            if phase_end {
+                let idx = self.world.phase.index;
+                let name = phases::current_name(&self.world, &self.params).to_string();
+                self.save(&format!("phase_{idx}_{name}.wgc"))?;
+                if let Some(last) = self.phase_log.last_mut() {
+                    last.2 = Some(step);
+                }
+                if let Some(next) = self.params.phases.get(idx as usize + 1) {
+                    self.phase_log.push((next.name.clone(), step, None));
+                }
+            }
+            if ck_every > 0 && step.is_multiple_of(ck_every) {
+                self.save(&format!("ckpt_{step:010}.wgc"))?;
+            }
+            let done = step - self.started_at_step;
+            if let Some(b) = &bar {
+                b.set_position(done);
+                b.set_message(phases::current_name(&self.world, &self.params).to_string());
+            } else if opts.progress && last_line.elapsed().as_secs_f64() > 10.0 {
+                eprintln!(
+                    "progress: step {step} ({done}/{total} at most), phase {}, {:.0} s",
+                    phases::current_name(&self.world, &self.params),
+                    t0.elapsed().as_secs_f64()
+                );
+                last_line = Instant::now();
+            }
+        }
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        self.series.flush().map_err(io_err(out))?;
+        let finished = phases::finished(&self.world, &self.params);
+        let final_name = if finished {
+            "final.wgc".to_string()
+        } else {
+            format!("ckpt_{:010}.wgc", self.world.clock.step)
+        };
+        if !self.checkpoints.iter().any(|p| p.ends_with(&final_name)) {
+            self.save(&final_name)?;
+        }
+        self.write_summary(t0, finished, None)?;
+        Ok(RunOutcome {
+            final_step: self.world.clock.step,
+            final_digest: hex(&world_digest(&self.world)),
+            finished,
+            checkpoints: self.checkpoints.clone(),
+        })
+    }
+
+    fn expected_steps(&self, opts: &RunOptions) -> u64 {
+        let idx = self.world.phase.index as usize;
+        let mut n: u64 = self.params.phases[idx..]
+            .iter()
+            .map(|p| p.stop.max_steps)
+            .sum();
+        if let Some(u) = opts.until_step {
+            n = n.min(u.saturating_sub(self.world.clock.step));
+        }
+        n
+    }
+
+    fn write_summary(
+        &self,
+        t0: Instant,
+        finished: bool,
+        error: Option<&str>,
+    ) -> Result<(), RunError> {
+        let steps = self.world.clock.step - self.started_at_step;
+        let timers: serde_json::Map<String, serde_json::Value> = self
+            .ws
+            .timers
+            .named()
+            .iter()
+            .map(|(n, d)| (n.to_string(), serde_json::json!(d.as_secs_f64())))
+            .collect();
+        let sections: serde_json::Map<String, serde_json::Value> = section_digests(&self.world)
+            .into_iter()
+            .map(|(n, d)| (n.to_string(), serde_json::json!(hex(&d))))
+            .collect();
+        let sp = &self.params.solver;
+        let summary = serde_json::json!({
+            "scenario": self.scenario.name,
+            "scenario_hash": self.scenario_hash,
+            "seed": self.scenario.seed,
+            "grains": self.world.particles.len(),
+            "steps": steps,
+            "first_step": self.started_at_step,
+            "final_step": self.world.clock.step,
+            "finished": finished,
+            "error": error,
+            "final_digest": hex(&world_digest(&self.world)),
+            "section_digests": sections,
+            "wall_seconds": {
+                "total": t0.elapsed().as_secs_f64(),
+                "stages": timers,
+            },
+            "solver": {
+                "norm": "relative L1 impulse change per sweep, and max|dP|/mean|P|",
+                "tolerance": sp.tolerance,
+                "max_norm_tolerance": sp.max_norm_tolerance,
+                "check_interval": sp.check_interval,
+                "max_sweeps": sp.max_sweeps,
+                "order": sp.order,
+                "total_sweeps": self.ws.total_sweeps,
+                "mean_sweeps_per_step": if steps > 0 { self.ws.total_sweeps as f64 / steps as f64 } else { 0.0 },
+                "unconverged_steps": self.ws.unconverged_steps,
+            },
+            "phases": self.phase_log.iter().map(|(n, s, e)| serde_json::json!({"name": n, "start_step": s, "end_step": e})).collect::<Vec<_>>(),
+            "walls": self.wall_names,
+        });
+        let path = self.out.join("summary.json");
+        let text = serde_json::to_string_pretty(&summary).expect("json");
+        checkpoint::write_atomic(&path, text.as_bytes())?;
+        Ok(())
+    }
+}
+
+fn series_header(walls: &[String]) -> String {
+    let mut h = String::from(
+        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction",
+    );
+    for w in walls {
+        let _ = write!(h, ",{w}_pos,{w}_stress");
+    }
+    h
+}
+
+fn progress_bar(enabled: bool, total: u64) -> Option<indicatif::ProgressBar> {
+    if !enabled || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(total);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta}) {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    Some(b)
+}

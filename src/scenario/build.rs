@@ -1,0 +1,205 @@
+//! The initial `World` of a scenario. Everything random comes from the world's generation
+//! stream, so the same scenario and seed give the same bytes.
+
+use super::file::*;
+use super::validate::ScenarioError;
+use crate::math::Vec3;
+use crate::world::*;
+
+pub fn build_world(sc: &Scenario) -> Result<World, ScenarioError> {
+    let mut rng = Rngs::from_seed(sc.seed);
+    let particles = generate(sc, &mut rng)?;
+    let mut walls = Vec::new();
+    if let Some(b) = &sc.walls.box_ {
+        for a in 0..3 {
+            let axis = ["x", "y", "z"][a];
+            let mut n = Vec3::zeros();
+            n[a] = 1.0;
+            walls.push(box_wall(format!("{axis}_min"), n, b.min[a], b.friction));
+            walls.push(box_wall(format!("{axis}_max"), -n, -b.max[a], b.friction));
+        }
+    }
+    for p in &sc.walls.planes {
+        let n = Vec3::new(p.normal[0], p.normal[1], p.normal[2]);
+        let len = n.norm();
+        walls.push(Wall {
+            name: p.name.clone(),
+            normal: n / len,
+            offset: p.offset / len,
+            velocity: 0.0,
+            control: WallControl::Fixed,
+            area: p.area.map(AreaMode::Fixed).unwrap_or(AreaMode::Fixed(0.0)),
+            friction: p.friction,
+        });
+    }
+    Ok(World {
+        clock: Clock { step: 0, dt: sc.dt },
+        gravity: Vec3::new(sc.gravity[0], sc.gravity[1], sc.gravity[2]),
+        law: ContactLaw {
+            friction: sc.material.friction,
+            cohesion_force: sc.material.cohesion_force,
+            cohesion_range: sc.material.cohesion_range,
+        },
+        particles,
+        walls,
+        contacts: Contacts::default(),
+        coupling: Coupling::default(),
+        rng,
+        phase: PhaseState::default(),
+    })
+}
+
+fn box_wall(name: String, normal: Vec3, offset: f64, friction: f64) -> Wall {
+    Wall {
+        name,
+        normal,
+        offset,
+        velocity: 0.0,
+        control: WallControl::Fixed,
+        area: AreaMode::BoxFace,
+        friction,
+    }
+}
+
+fn generate(sc: &Scenario, rng: &mut Rngs) -> Result<Particles, ScenarioError> {
+    let rho = sc.material.density;
+    let mut p = Particles::default();
+    let g = &mut rng.generate;
+    let mut u = move || rng_uniform(g);
+    match &sc.particles {
+        ParticlesSpec::List { grains } => {
+            for gr in grains {
+                p.push_sphere(v3(gr.pos), v3(gr.vel), gr.radius, rho);
+                let i = p.len() - 1;
+                p.omega[i] = v3(gr.omega);
+                if gr.fixed {
+                    p.inv_mass[i] = 0.0;
+                    p.inv_inertia[i] = 0.0;
+                }
+            }
+        }
+        ParticlesSpec::Lattice {
+            n,
+            radius,
+            spacing,
+            origin,
+            jitter,
+        } => {
+            for k in 0..n[2] {
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        let mut x = Vec3::new(
+                            origin[0] + i as f64 * spacing,
+                            origin[1] + j as f64 * spacing,
+                            origin[2] + k as f64 * spacing,
+                        );
+                        if *jitter > 0.0 {
+                            for a in 0..3 {
+                                x[a] += jitter * (2.0 * u() - 1.0);
+                            }
+                        }
+                        p.push_sphere(x, Vec3::zeros(), *radius, rho);
+                    }
+                }
+            }
+        }
+        ParticlesSpec::Random {
+            count,
+            radius,
+            radius_spread,
+            min,
+            max,
+            max_speed,
+        } => {
+            let r_max = radius * (1.0 + radius_spread);
+            let lo = Vec3::new(min[0], min[1], min[2]);
+            let hi = Vec3::new(max[0], max[1], max[2]);
+            let size = hi - lo - Vec3::repeat(2.0 * r_max);
+            if size.iter().any(|&s| s <= 0.0) {
+                return Err(invalid(
+                    sc,
+                    "particles.max",
+                    "region is smaller than one grain",
+                ));
+            }
+            // Random sequential addition with a cell grid of side 2 r_max for overlap checks.
+            let h = 2.0 * r_max;
+            let dims: Vec<usize> = (0..3)
+                .map(|a| (((hi[a] - lo[a]) / h).ceil() as usize).max(1))
+                .collect();
+            let ncell = dims[0] * dims[1] * dims[2];
+            if ncell > 50_000_000 {
+                return Err(invalid(
+                    sc,
+                    "particles.max",
+                    "region is too large for its grains",
+                ));
+            }
+            let mut cells: Vec<Vec<u32>> = vec![Vec::new(); ncell];
+            let cell = |x: &Vec3| -> [usize; 3] {
+                let c = |a: usize| (((x[a] - lo[a]) / h) as usize).min(dims[a] - 1);
+                [c(0), c(1), c(2)]
+            };
+            let max_attempts = 1000 * (*count as u64) + 10_000;
+            let mut attempts = 0u64;
+            while p.len() < *count as usize {
+                attempts += 1;
+                if attempts > max_attempts {
+                    return Err(invalid(
+                        sc,
+                        "particles.count",
+                        &format!(
+                            "placed only {} of {count} non-overlapping grains after {max_attempts} random attempts: enlarge the region or lower the count",
+                            p.len()
+                        ),
+                    ));
+                }
+                let r = radius * (1.0 + radius_spread * (2.0 * u() - 1.0));
+                let x = Vec3::new(
+                    lo.x + r_max + size.x * u(),
+                    lo.y + r_max + size.y * u(),
+                    lo.z + r_max + size.z * u(),
+                );
+                let [cx, cy, cz] = cell(&x);
+                let mut free = true;
+                'scan: for z in cz.saturating_sub(1)..(cz + 2).min(dims[2]) {
+                    for y in cy.saturating_sub(1)..(cy + 2).min(dims[1]) {
+                        for xx in cx.saturating_sub(1)..(cx + 2).min(dims[0]) {
+                            for &j in &cells[(z * dims[1] + y) * dims[0] + xx] {
+                                let j = j as usize;
+                                if (p.pos[j] - x).norm() < p.radius[j] + r {
+                                    free = false;
+                                    break 'scan;
+                                }
+                            }
+                        }
+                    }
+                }
+                if !free {
+                    continue;
+                }
+                let v = Vec3::new(
+                    max_speed * (2.0 * u() - 1.0),
+                    max_speed * (2.0 * u() - 1.0),
+                    max_speed * (2.0 * u() - 1.0),
+                );
+                cells[(cz * dims[1] + cy) * dims[0] + cx].push(p.len() as u32);
+                p.push_sphere(x, v, r, rho);
+            }
+        }
+    }
+    Ok(p)
+}
+
+fn v3(a: [f64; 3]) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+fn invalid(sc: &Scenario, key: &str, message: &str) -> ScenarioError {
+    ScenarioError::Invalid {
+        file: sc.name.clone(),
+        key: key.to_string(),
+        line: None,
+        message: message.to_string(),
+    }
+}

@@ -1,0 +1,197 @@
+//! The scenario schema. Every struct rejects unknown keys; every field has a documented
+//! default or is required. See `scenarios/README.md`.
+
+use crate::params::SolverParams;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    /// Seed of every random stream of the run.
+    #[serde(default)]
+    pub seed: u64,
+    /// Time step.
+    pub dt: f64,
+    /// Gravity vector (default none).
+    #[serde(default)]
+    pub gravity: [f64; 3],
+    #[serde(default)]
+    pub material: Material,
+    #[serde(default)]
+    pub solver: SolverParams,
+    /// Walls: an axis-aligned box and/or free planes.
+    #[serde(default)]
+    pub walls: WallsSpec,
+    pub particles: ParticlesSpec,
+    pub phases: Vec<PhaseSpec>,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Material {
+    /// Grain density ρ (mass = 4/3 π ρ R³).
+    pub density: f64,
+    /// Particle–particle Coulomb coefficient at the start (phases may change it).
+    pub friction: f64,
+    /// Constant cohesive force of the contact law and its range (0 = none).
+    pub cohesion_force: f64,
+    pub cohesion_range: f64,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            density: 1.0,
+            friction: 0.0,
+            cohesion_force: 0.0,
+            cohesion_range: 0.0,
+        }
+    }
+}
+
+/// How one wall moves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case", tag = "control")]
+pub enum ControlSpec {
+    Fixed,
+    Velocity {
+        speed: f64,
+    },
+    /// Moves along its normal to impose an axial strain rate: speed = rate × L_axis(phase start).
+    StrainRate {
+        rate: f64,
+    },
+    Stress {
+        stress: f64,
+        mass: f64,
+    },
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallsSpec {
+    /// Six walls bounding `min..max`, named x_min, x_max, y_min, y_max, z_min, z_max.
+    #[serde(rename = "box")]
+    pub box_: Option<BoxSpec>,
+    /// Free planes n·x = offset (sample on the side n points to).
+    pub planes: Vec<PlaneSpec>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    /// Wall friction coefficient (default frictionless, the usual triaxial choice).
+    #[serde(default)]
+    pub friction: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    pub name: String,
+    pub normal: [f64; 3],
+    pub offset: f64,
+    #[serde(default)]
+    pub friction: f64,
+    /// Area for a stress-controlled plane.
+    #[serde(default)]
+    pub area: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case", tag = "kind")]
+pub enum ParticlesSpec {
+    /// Random sequential addition of non-overlapping spheres in a region, with random
+    /// velocities, from the scenario's generation stream.
+    Random {
+        count: u32,
+        radius: f64,
+        /// Radii uniform in [radius (1 − spread), radius (1 + spread)].
+        #[serde(default)]
+        radius_spread: f64,
+        min: [f64; 3],
+        max: [f64; 3],
+        /// Velocity components uniform in [−max_speed, max_speed].
+        #[serde(default)]
+        max_speed: f64,
+    },
+    /// Simple-cubic lattice of `n` spheres with the given spacing from `origin`.
+    Lattice {
+        n: [u32; 3],
+        radius: f64,
+        spacing: f64,
+        origin: [f64; 3],
+        /// Random displacement of each centre, uniform in [−jitter, jitter] per axis.
+        #[serde(default)]
+        jitter: f64,
+    },
+    /// Explicit grains.
+    List { grains: Vec<GrainSpec> },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrainSpec {
+    pub pos: [f64; 3],
+    pub radius: f64,
+    #[serde(default)]
+    pub vel: [f64; 3],
+    #[serde(default)]
+    pub omega: [f64; 3],
+    /// Infinite mass and inertia: the grain never moves.
+    #[serde(default)]
+    pub fixed: bool,
+}
+
+/// One phase: settings applied when it starts, and when it ends.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseSpec {
+    pub name: String,
+    /// Particle–particle friction from this phase on (default: unchanged).
+    #[serde(default)]
+    pub friction: Option<f64>,
+    /// Wall controls from this phase on, by wall name (others unchanged).
+    #[serde(default)]
+    pub walls: std::collections::BTreeMap<String, ControlSpec>,
+    pub stop: StopSpec,
+}
+
+/// A phase ends at `max_steps`, or earlier once every given criterion holds (after
+/// `min_steps`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopSpec {
+    pub max_steps: u64,
+    #[serde(default)]
+    pub min_steps: u64,
+    /// Kinetic energy per grain below this.
+    #[serde(default)]
+    pub kinetic_energy_per_grain: Option<f64>,
+    /// Largest wall speed below this.
+    #[serde(default)]
+    pub wall_speed: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// A `series.csv` row every this many steps.
+    pub series_every: u64,
+    /// A checkpoint every this many steps (0 = only phase ends and the end).
+    pub checkpoint_every: u64,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            series_every: 100,
+            checkpoint_every: 0,
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! Stage 0 (phase start: apply its settings) and stage 8 (phase stop criteria).
+
+use super::file::{ControlSpec, PhaseSpec};
+use crate::params::Params;
+use crate::step::solid::detect::box_extents;
+use crate::world::{WallControl, World};
+
+/// Stage 0. Moves to the next phase if the last one ended, and applies the settings of a
+/// phase that has not started yet.
+pub fn begin_step(world: &mut World, params: &Params) {
+    let ph = &mut world.phase;
+    if ph.ended && (ph.index as usize) + 1 < params.phases.len() {
+        ph.index += 1;
+        ph.ended = false;
+        ph.started = false;
+    }
+    if world.phase.started {
+        return;
+    }
+    let Some(spec) = params.phases.get(world.phase.index as usize) else {
+        return;
+    };
+    apply(world, spec);
+}
+
+fn apply(world: &mut World, spec: &PhaseSpec) {
+    let ext = box_extents(world);
+    let extents = [
+        ext[0].unwrap_or(0.0),
+        ext[1].unwrap_or(0.0),
+        ext[2].unwrap_or(0.0),
+    ];
+    if let Some(f) = spec.friction {
+        world.law.friction = f;
+    }
+    for (name, ctl) in &spec.walls {
+        let Some(wall) = world.walls.iter_mut().find(|w| &w.name == name) else {
+            continue; // validated: cannot happen for a scenario that passed validation
+        };
+        wall.control = match *ctl {
+            ControlSpec::Fixed => WallControl::Fixed,
+            ControlSpec::Velocity { speed } => WallControl::Velocity { speed },
+            ControlSpec::StrainRate { rate } => {
+                let a = wall.axis().unwrap_or(2);
+                WallControl::Velocity {
+                    speed: rate * extents[a],
+                }
+            }
+            ControlSpec::Stress { stress, mass } => WallControl::Stress { stress, mass },
+        };
+        wall.velocity = match wall.control {
+            WallControl::Fixed => 0.0,
+            WallControl::Velocity { speed } => speed,
+            WallControl::Stress { .. } => wall.velocity,
+        };
+    }
+    let ph = &mut world.phase;
+    ph.started = true;
+    ph.start_step = world.clock.step;
+    ph.extents_at_start = extents;
+}
+
+/// Stage 8 (after the clock advanced): marks the phase ended when its stop criterion holds.
+pub fn end_step(world: &mut World, params: &Params) {
+    let Some(spec) = params.phases.get(world.phase.index as usize) else {
+        return;
+    };
+    if world.phase.ended {
+        return;
+    }
+    let stop = &spec.stop;
+    let steps_in = world.clock.step - world.phase.start_step;
+    let mut done = steps_in >= stop.max_steps;
+    let any = stop.kinetic_energy_per_grain.is_some() || stop.wall_speed.is_some();
+    if !done && any && steps_in >= stop.min_steps {
+        let mut all = true;
+        if let Some(e) = stop.kinetic_energy_per_grain {
+            let n = world.particles.len().max(1) as f64;
+            all &= world.particles.kinetic_energy() / n < e;
+        }
+        if let Some(v) = stop.wall_speed {
+            all &= world.walls.iter().all(|w| w.velocity.abs() < v);
+        }
+        done = all;
+    }
+    world.phase.ended = done;
+}
+
+/// True once the last phase has ended: the run is complete.
+pub fn finished(world: &World, params: &Params) -> bool {
+    world.phase.ended && world.phase.index as usize + 1 >= params.phases.len()
+}
+
+/// Name of the current phase.
+pub fn current_name<'a>(world: &World, params: &'a Params) -> &'a str {
+    params
+        .phases
+        .get(world.phase.index as usize)
+        .map(|p| p.name.as_str())
+        .unwrap_or("")
+}

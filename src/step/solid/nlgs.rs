@@ -1,0 +1,238 @@
+//! Stage 3: nonlinear Gauss–Seidel over the contacts (contact_dynamics.md §5–§6).
+//!
+//! Rows are laid out in sweep order once per step, so a sweep walks memory sequentially;
+//! each local solve immediately updates its two bodies. Convergence is checked every
+//! `check_interval` sweeps on the relative L1 impulse change Σ|ΔP|/Σ|P| and on the max-norm
+//! max|ΔP|/mean|P| (mean over loaded contacts), both over that one sweep.
+
+use super::local::{apply, relative_velocity, solve};
+use super::{Row, SolidWorkspace};
+use crate::params::{SolverParams, SweepOrder};
+use crate::world::{split_key, World};
+
+/// How the solve of one step ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveReport {
+    pub sweeps: u32,
+    /// Relative L1 impulse change at the last check.
+    pub residual: f64,
+    /// Max-norm impulse change at the last check.
+    pub residual_max: f64,
+    pub converged: bool,
+    pub contacts: u32,
+}
+
+/// Builds the sweep order (drawing from the world's solver stream when random), the rows
+/// with their warm-start impulses, and applies the warm start to the bodies.
+pub fn prepare(world: &mut World, sp: &SolverParams, ws: &mut SolidWorkspace) {
+    let nc = ws.keys.len();
+    ws.order.clear();
+    ws.order.extend(0..nc as u32);
+    match sp.order {
+        SweepOrder::Sorted => {}
+        SweepOrder::Random => crate::world::rng_shuffle(&mut world.rng.solver, &mut ws.order),
+        SweepOrder::Coloured => colour_order(world.particles.len(), ws),
+    }
+    // Warm start: merge-join the previous step's sorted impulses into the sorted contacts.
+    let n = world.particles.len() as u32;
+    let dt = world.clock.dt;
+    let law = &world.law;
+    let warm = &world.contacts;
+    let mut warm_p = vec_reuse(&mut ws.rows_sorted, nc);
+    let mut m = 0;
+    for (k, &key) in ws.keys.iter().enumerate() {
+        while m < warm.keys.len() && warm.keys[m] < key {
+            m += 1;
+        }
+        let p = if m < warm.keys.len() && warm.keys[m] == key {
+            let p = warm.impulse[m];
+            [p.x, p.y, p.z]
+        } else {
+            [0.0; 3]
+        };
+        let (a, b) = split_key(key);
+        // Bodies: a sphere pair is (i, j) with the normal from i to j; a wall contact is
+        // (wall, sphere) with the wall's normal.
+        let (ba, bb, mu) = if b < n {
+            (a, b, law.friction)
+        } else {
+            (b, a, world.walls[(b - n) as usize].friction)
+        };
+        let bod_a = &ws.bodies[ba as usize];
+        let bod_b = &ws.bodies[bb as usize];
+        let wn = bod_a.im + bod_b.im;
+        let wt = wn + bod_a.irot + bod_b.irot;
+        let g0 = ws.gap[k];
+        let mut bias = g0 / dt;
+        if let Some(cap) = sp.max_correction_speed {
+            bias = bias.max(-cap);
+        }
+        let coh = if law.cohesion_force > 0.0 && g0 <= law.cohesion_range {
+            law.cohesion_force * dt
+        } else {
+            0.0
+        };
+        warm_p.push(Row {
+            a: ba,
+            b: bb,
+            n: ws.normal[k],
+            bias,
+            inv_wn: if wn > 0.0 { 1.0 / wn } else { 0.0 },
+            inv_wt: if wt > 0.0 { 1.0 / wt } else { 0.0 },
+            mu,
+            coh,
+            p,
+        });
+    }
+    // Lay the rows out in sweep order.
+    ws.rows.clear();
+    ws.rows.extend(ws.order.iter().map(|&k| warm_p[k as usize]));
+    ws.rows_sorted = warm_p;
+    for r in &ws.rows {
+        if r.p != [0.0; 3] {
+            let (ia, ib) = (r.a as usize, r.b as usize);
+            let (ba, bb) = two_mut(&mut ws.bodies, ia, ib);
+            apply(ba, bb, r.n, r.p);
+        }
+    }
+}
+
+/// Takes a buffer out of the workspace, cleared (keeps its allocation across steps).
+fn vec_reuse(rows: &mut Vec<Row>, cap: usize) -> Vec<Row> {
+    let mut v = std::mem::take(rows);
+    v.clear();
+    v.reserve(cap);
+    v
+}
+
+#[inline(always)]
+fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
+    debug_assert_ne!(i, j);
+    if i < j {
+        let (lo, hi) = v.split_at_mut(j);
+        (&mut lo[i], &mut hi[0])
+    } else {
+        let (lo, hi) = v.split_at_mut(i);
+        (&mut hi[0], &mut lo[j])
+    }
+}
+
+/// Greedy colouring over particles (walls ignored: the sweep is sequential, colouring only
+/// breaks dependency chains between consecutive updates). Colours in order, key order within.
+fn colour_order(n_particles: usize, ws: &mut SolidWorkspace) {
+    ws.colour_mask.clear();
+    ws.colour_mask.resize(n_particles, 0);
+    ws.colour_of.clear();
+    let mut max_colour = 0u16;
+    for &key in &ws.keys {
+        let (a, b) = split_key(key);
+        let ma = ws.colour_mask[a as usize];
+        let mb = if (b as usize) < n_particles {
+            ws.colour_mask[b as usize]
+        } else {
+            0
+        };
+        let free = !(ma | mb);
+        let c = if free == 0 {
+            64
+        } else {
+            free.trailing_zeros() as u16
+        };
+        if c < 64 {
+            ws.colour_mask[a as usize] |= 1 << c;
+            if (b as usize) < n_particles {
+                ws.colour_mask[b as usize] |= 1 << c;
+            }
+        }
+        max_colour = max_colour.max(c);
+        ws.colour_of.push(c);
+    }
+    // Counting sort of contact indices by colour (stable: key order within a colour).
+    let mut start = vec![0u32; max_colour as usize + 2];
+    for &c in &ws.colour_of {
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..=max_colour as usize {
+        start[c + 1] += start[c];
+    }
+    for (k, &c) in ws.colour_of.iter().enumerate() {
+        ws.order[start[c as usize] as usize] = k as u32;
+        start[c as usize] += 1;
+    }
+}
+
+/// Sweeps until converged or `max_sweeps`.
+pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport {
+    let nc = ws.rows.len() as u32;
+    let mut report = SolveReport {
+        contacts: nc,
+        ..Default::default()
+    };
+    if nc == 0 {
+        report.converged = true;
+        return report;
+    }
+    let check = sp.check_interval.max(1);
+    let relax = sp.relaxation;
+    let bodies = &mut ws.bodies;
+    let rows = &mut ws.rows;
+    loop {
+        report.sweeps += 1;
+        let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
+        if checking {
+            let (sum_dp, max_dp, sum_p, loaded) = sweep::<true>(rows, bodies, relax);
+            report.residual = if sum_p > 0.0 { sum_dp / sum_p } else { 0.0 };
+            let mean = if loaded > 0 {
+                sum_p / loaded as f64
+            } else {
+                0.0
+            };
+            report.residual_max = if mean > 0.0 { max_dp / mean } else { 0.0 };
+            let quiet = sum_p == 0.0 && sum_dp == 0.0;
+            let small =
+                report.residual < sp.tolerance && report.residual_max < sp.max_norm_tolerance;
+            if report.sweeps >= sp.min_sweeps && (quiet || small) {
+                report.converged = true;
+                return report;
+            }
+            if report.sweeps >= sp.max_sweeps {
+                return report;
+            }
+        } else {
+            sweep::<false>(rows, bodies, relax);
+        }
+    }
+}
+
+/// One Gauss–Seidel sweep. With `MEASURE`, also returns Σ|ΔP|, max|ΔP|, Σ|P| and the number
+/// of loaded contacts (the square roots are only paid on check sweeps).
+#[inline(never)]
+fn sweep<const MEASURE: bool>(
+    rows: &mut [Row],
+    bodies: &mut [super::Body],
+    relax: f64,
+) -> (f64, f64, f64, u32) {
+    let (mut sum_dp, mut max_dp, mut sum_p, mut loaded) = (0.0f64, 0.0f64, 0.0f64, 0u32);
+    for r in rows.iter_mut() {
+        let (ia, ib) = (r.a as usize, r.b as usize);
+        let (ba, bb) = two_mut(bodies, ia, ib);
+        let u = relative_velocity(ba, bb, r.n);
+        let new = solve(r, u, relax);
+        let dp = [new[0] - r.p[0], new[1] - r.p[1], new[2] - r.p[2]];
+        if dp != [0.0; 3] {
+            apply(ba, bb, r.n, dp);
+            r.p = new;
+        }
+        if MEASURE {
+            let d = (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+            let pm = (new[0] * new[0] + new[1] * new[1] + new[2] * new[2]).sqrt();
+            sum_dp += d;
+            max_dp = max_dp.max(d);
+            sum_p += pm;
+            if pm > 0.0 {
+                loaded += 1;
+            }
+        }
+    }
+    (sum_dp, max_dp, sum_p, loaded)
+}
