@@ -76,6 +76,9 @@ fn generate(sc: &Scenario, rng: &mut Rngs) -> Result<Particles, ScenarioError> {
                     p.inv_mass[i] = 0.0;
                     p.inv_inertia[i] = 0.0;
                 }
+                if gr.no_rotation {
+                    p.inv_inertia[i] = 0.0;
+                }
             }
         }
         ParticlesSpec::Lattice {

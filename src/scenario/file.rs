@@ -146,6 +146,9 @@ pub struct GrainSpec {
     /// Infinite mass and inertia: the grain never moves.
     #[serde(default)]
     pub fixed: bool,
+    /// Infinite moment of inertia: the grain translates but never rotates.
+    #[serde(default)]
+    pub no_rotation: bool,
 }
 
 /// One phase: settings applied when it starts, and when it ends.

@@ -15,7 +15,9 @@ pub fn split(k: ContactKey) -> (u32, u32) {
     ((k >> 32) as u32, k as u32)
 }
 
-/// The impulses of the previous step, sorted by key (world frame, acting on body j).
+/// The impulses of the previous step, sorted by key, in the world frame: for a sphere pair
+/// (i, j) the impulse on j (−impulse on i); for a wall contact (i, N + w) the impulse on the
+/// sphere i.
 /// Only non-zero impulses are kept: a zero warm start and an absent one are the same.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Contacts {

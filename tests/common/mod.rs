@@ -1,0 +1,84 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use wetgran::params::Params;
+use wetgran::scenario::{build_world, Scenario};
+use wetgran::step::{step, Workspace};
+use wetgran::world::{contact_key, World};
+
+pub fn setup(toml: &str) -> (World, Params, Workspace) {
+    let sc = Scenario::parse(toml, "test").unwrap_or_else(|e| panic!("{e}"));
+    let world = build_world(&sc).unwrap_or_else(|e| panic!("{e}"));
+    (world, sc.params(), Workspace::default())
+}
+
+pub fn advance(w: &mut World, p: &Params, ws: &mut Workspace, steps: u64) {
+    for _ in 0..steps {
+        step(w, p, ws).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+/// Force (impulse / dt) of the last step on body j from body i (i < j; walls are N + w).
+pub fn force(w: &World, i: u32, j: u32) -> [f64; 3] {
+    let k = contact_key(i, j);
+    match w.contacts.keys.binary_search(&k) {
+        Ok(m) => {
+            let p = w.contacts.impulse[m] / w.clock.dt;
+            [p.x, p.y, p.z]
+        }
+        Err(_) => [0.0; 3],
+    }
+}
+
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+pub fn mass(r: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * r * r * r
+}
+
+/// A fresh empty folder under the system temp dir, unique per test name and process.
+pub fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("wetgran-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A small frictional pour under gravity, random sweep order: exercises every code path of the
+/// solid step (broad phase, walls, warm start, RNG) in well under a second.
+pub const SMALL_POUR: &str = r#"
+name = "small-pour"
+seed = 7
+dt = 0.002
+gravity = [0.0, 0.0, -9.81]
+[material]
+friction = 0.3
+[solver]
+tolerance = 1e-4
+max_norm_tolerance = 1e-2
+max_sweeps = 300
+[walls.box]
+min = [0.0, 0.0, 0.0]
+max = [6.0, 6.0, 20.0]
+[particles]
+kind = "random"
+count = 80
+radius = 0.5
+radius_spread = 0.1
+min = [0.0, 0.0, 2.0]
+max = [6.0, 6.0, 20.0]
+max_speed = 0.5
+[[phases]]
+name = "pour"
+stop = { max_steps = 150 }
+[[phases]]
+name = "press"
+friction = 0.5
+walls.z_max = { control = "stress", stress = 2.0, mass = 100.0 }
+stop = { max_steps = 150 }
+[output]
+series_every = 10
+checkpoint_every = 100
+"#;

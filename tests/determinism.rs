@@ -1,0 +1,94 @@
+//! The determinism contract (DESIGN.md §4): same scenario ⇒ same bytes at every step; a run
+//! resumed from a checkpoint at any step k equals the uninterrupted run byte for byte.
+
+mod common;
+use common::*;
+use wetgran::diag::world_digest;
+use wetgran::io::checkpoint;
+
+fn digests(steps: u64) -> Vec<[u8; 32]> {
+    let (mut w, p, mut ws) = setup(SMALL_POUR);
+    let mut out = vec![world_digest(&w)];
+    for _ in 0..steps {
+        wetgran::step::step(&mut w, &p, &mut ws).unwrap();
+        out.push(world_digest(&w));
+    }
+    out
+}
+
+#[test]
+fn same_scenario_gives_identical_state_at_every_step() {
+    let a = digests(300);
+    let b = digests(300);
+    assert_eq!(a, b);
+    // And the state really evolves (a frozen state would pass trivially).
+    assert_ne!(a[0], a[300]);
+    assert_ne!(a[150], a[300]);
+}
+
+#[test]
+fn resume_at_any_step_is_byte_identical() {
+    let reference = digests(300);
+    let (_, p, _) = setup(SMALL_POUR);
+    for k in [0u64, 1, 37, 149, 150, 151, 263] {
+        let (mut w, _, mut ws) = setup(SMALL_POUR);
+        common::advance(&mut w, &p, &mut ws, k);
+        let header = checkpoint::header_for(&w, "small-pour", "h", "x");
+        let bytes = checkpoint::encode(&header, &w, "toml");
+        // The workspace is dropped: a resumed run starts with fresh scratch space.
+        let ck = checkpoint::decode(&bytes, "mem").unwrap();
+        let mut w2 = ck.world;
+        assert_eq!(world_digest(&w2), reference[k as usize]);
+        let mut ws2 = wetgran::step::Workspace::default();
+        for s in k..300 {
+            wetgran::step::step(&mut w2, &p, &mut ws2).unwrap();
+            assert_eq!(
+                world_digest(&w2),
+                reference[s as usize + 1],
+                "resumed at {k}, step {s}"
+            );
+        }
+    }
+}
+
+#[test]
+fn runner_resume_matches_uninterrupted_run() {
+    let dir = temp_dir("runner-resume");
+    let sc = wetgran::scenario::Scenario::parse(SMALL_POUR, "small").unwrap();
+    let full = wetgran::run::Runner::new(sc.clone(), &dir.join("full"))
+        .unwrap()
+        .run(&Default::default())
+        .unwrap();
+    assert!(full.finished);
+    assert_eq!(full.final_step, 300);
+    let part = wetgran::run::Runner::new(sc, &dir.join("part"))
+        .unwrap()
+        .run(&wetgran::run::RunOptions {
+            until_step: Some(120),
+            progress: false,
+        })
+        .unwrap();
+    assert!(!part.finished);
+    let ck = dir.join("part/checkpoints/ckpt_0000000120.wgc");
+    assert!(ck.exists());
+    // Resume into the same folder: the series is cut back and continued.
+    let resumed = wetgran::run::Runner::resume(&ck, &dir.join("part"))
+        .unwrap()
+        .run(&Default::default())
+        .unwrap();
+    assert_eq!(resumed.final_digest, full.final_digest);
+    let a = std::fs::read_to_string(dir.join("full/series.csv")).unwrap();
+    let b = std::fs::read_to_string(dir.join("part/series.csv")).unwrap();
+    assert_eq!(a, b, "resumed series must equal the uninterrupted one");
+    // Every scheduled checkpoint of both runs has the same bytes.
+    for name in [
+        "ckpt_0000000100.wgc",
+        "ckpt_0000000200.wgc",
+        "phase_0_pour.wgc",
+        "final.wgc",
+    ] {
+        let x = std::fs::read(dir.join("full/checkpoints").join(name)).unwrap();
+        let y = std::fs::read(dir.join("part/checkpoints").join(name)).unwrap();
+        assert_eq!(x, y, "{name}");
+    }
+}
