@@ -125,6 +125,20 @@ fn generate(sc: &Scenario, rng: &mut Rngs) -> Result<Particles, ScenarioError> {
                     "region is smaller than one grain",
                 ));
             }
+            // Random sequential addition jams near a solid fraction of 0.38 (monodisperse
+            // spheres): refuse what cannot be placed instead of trying for minutes.
+            let grain_volume = *count as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
+            let region_volume = (hi - lo).iter().product::<f64>();
+            if grain_volume > 0.35 * region_volume {
+                return Err(invalid(
+                    sc,
+                    "particles.count",
+                    &format!(
+                        "{count} grains fill {:.2} of the region; random placement needs ≤ 0.35: enlarge the region",
+                        grain_volume / region_volume
+                    ),
+                ));
+            }
             // Random sequential addition with a cell grid of side 2 r_max for overlap checks.
             let h = 2.0 * r_max;
             let dims: Vec<usize> = (0..3)

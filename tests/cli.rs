@@ -1,0 +1,79 @@
+//! The command line end to end: outputs, digests, and one-line errors.
+
+mod common;
+use common::*;
+use std::process::Command;
+
+fn wetgran(args: &[&str]) -> (bool, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_wetgran"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn run_digest_info_resume() {
+    let dir = temp_dir("cli");
+    let sc = dir.join("s.toml");
+    std::fs::write(&sc, SMALL_POUR).unwrap();
+    let out = dir.join("run");
+    let (ok, _, err) = wetgran(&["run", sc.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 300);
+    assert_eq!(summary["finished"], true);
+    let digest = summary["final_digest"].as_str().unwrap().to_string();
+    assert_eq!(digest.len(), 64);
+    assert!(summary["wall_seconds"]["stages"]["nlgs"].as_f64().unwrap() > 0.0);
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    assert_eq!(series.lines().count(), 1 + 30, "header + a row every 10 steps");
+    assert!(out.join("scenario.resolved.toml").exists());
+
+    let fin = out.join("checkpoints/final.wgc");
+    let (ok, stdout, _) = wetgran(&["digest", fin.to_str().unwrap()]);
+    assert!(ok);
+    assert_eq!(stdout.lines().last().unwrap(), digest);
+    let (ok, stdout, _) = wetgran(&["info", fin.to_str().unwrap()]);
+    assert!(ok);
+    assert!(stdout.contains("\"step\": 300") && stdout.contains("\"scenario_name\": \"small-pour\""));
+
+    let mid = out.join("checkpoints/ckpt_0000000100.wgc");
+    let out2 = dir.join("resumed");
+    let (ok, _, err) = wetgran(&["resume", mid.to_str().unwrap(), "--out", out2.to_str().unwrap(), "--quiet"]);
+    assert!(ok, "{err}");
+    let s2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s2["final_digest"].as_str().unwrap(), digest);
+    assert_eq!(s2["first_step"], 100);
+}
+
+#[test]
+fn errors_are_one_line_and_non_zero() {
+    let dir = temp_dir("cli-errors");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, SMALL_POUR.replace("max_sweeps = 300", "max_sweep = 300")).unwrap();
+    let out = dir.join("o");
+    let (ok, _, err) = wetgran(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!ok);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("max_sweep") && err.contains("line"), "{err}");
+
+    let junk = dir.join("junk.wgc");
+    std::fs::write(&junk, b"not a checkpoint at all").unwrap();
+    for cmd in ["digest", "info"] {
+        let (ok, _, err) = wetgran(&[cmd, junk.to_str().unwrap()]);
+        assert!(!ok);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains("not a wetgran checkpoint"), "{err}");
+    }
+    let (ok, _, err) = wetgran(&["resume", dir.join("none.wgc").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    let (ok, _, err) = wetgran(&["run", dir.join("missing.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!ok && err.contains("cannot read"), "{err}");
+}

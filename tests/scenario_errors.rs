@@ -1,0 +1,88 @@
+//! Bad scenarios are refused before step 0 with the key and line of the problem.
+
+use wetgran::scenario::{Scenario, ScenarioError};
+
+const GOOD: &str = r#"name = "ok"
+dt = 0.01
+
+[solver]
+tolerance = 1e-5
+
+[particles]
+kind = "random"
+count = 10
+radius = 0.5
+min = [0.0, 0.0, 0.0]
+max = [5.0, 5.0, 5.0]
+
+[[phases]]
+name = "a"
+stop = { max_steps = 10 }
+
+[[phases]]
+name = "b"
+stop = { max_steps = 10 }
+"#;
+
+fn err(text: &str) -> ScenarioError {
+    Scenario::parse(text, "s.toml").unwrap_err()
+}
+
+#[test]
+fn good_scenario_parses_and_resolves_round_trip() {
+    let sc = Scenario::parse(GOOD, "s.toml").unwrap();
+    let again = Scenario::parse(&sc.resolved_toml(), "resolved").unwrap();
+    assert_eq!(sc, again);
+    assert_eq!(sc.hash_hex(), again.hash_hex());
+}
+
+#[test]
+fn unknown_key_is_named_with_its_line() {
+    let text = GOOD.replace("tolerance = 1e-5", "tolerance = 1e-5\ntolerence = 2");
+    let e = err(&text).to_string();
+    assert!(e.contains("tolerence") && e.contains("line 6"), "{e}");
+}
+
+#[test]
+fn out_of_range_values_name_key_and_line() {
+    let cases = [
+        ("tolerance = 1e-5", "tolerance = -1.0", "solver.tolerance", 5),
+        ("dt = 0.01", "dt = 0.0", "dt", 2),
+        ("radius = 0.5", "radius = -0.5", "particles.radius", 10),
+        (
+            "name = \"b\"\nstop = { max_steps = 10 }",
+            "name = \"b\"\nstop = { max_steps = 0 }",
+            "phases[1].stop.max_steps",
+            20,
+        ),
+    ];
+    for (from, to, key, line) in cases {
+        let text = GOOD.replace(from, to);
+        match err(&text) {
+            ScenarioError::Invalid { key: k, line: l, .. } => {
+                assert_eq!(k, key);
+                assert_eq!(l, Some(line), "{key}");
+            }
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn semantic_errors_are_refused() {
+    let bad_wall = GOOD.replace(
+        "name = \"a\"\n",
+        "name = \"a\"\nwalls.nowhere = { control = \"fixed\" }\n",
+    );
+    assert!(err(&bad_wall).to_string().contains("no wall named `nowhere`"));
+    let relax = GOOD.replace("tolerance = 1e-5", "tolerance = 1e-5\nrelaxation = 1.5");
+    assert!(err(&relax).to_string().contains("solver.relaxation"));
+    let nan = GOOD.replace("dt = 0.01", "dt = nan");
+    assert!(err(&nan).to_string().contains("`dt`"));
+    let crowded = GOOD.replace("count = 10", "count = 100000");
+    let sc = Scenario::parse(&crowded, "s.toml").unwrap();
+    let e = wetgran::scenario::build_world(&sc).unwrap_err().to_string();
+    assert!(e.contains("random placement needs"), "{e}");
+    let order = GOOD.replace("tolerance = 1e-5", "order = \"spiral\"");
+    assert!(err(&order).to_string().contains("spiral"));
+}
