@@ -367,7 +367,21 @@ pub fn contact_solution(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Sh
         *u_last = sh.u;
         Ok(sh)
     };
-    let mut sa = at(d, &mut u_last)?;
+    // A guess too wide for a small sphere 2 cannot be shot: shrink it.
+    let mut k = 0;
+    let mut sa = loop {
+        match at(d, &mut u_last) {
+            Ok(s) => break s,
+            Err(e) => {
+                k += 1;
+                if k > 40 {
+                    return Err(e);
+                }
+                d *= 0.8;
+                u_last = 1.7 / (rs * d * d);
+            }
+        }
+    };
     let mut da = d;
     let mut k = 0;
     let (db, sb) = loop {
@@ -382,7 +396,24 @@ pub fn contact_solution(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Sh
         } else {
             0.7 * da
         };
-        let sb = at(d, &mut u_last)?;
+        // Where the wider filling angle cannot be shot, move back towards the last good one.
+        let mut j = 0;
+        let sb = loop {
+            let mut u_try = u_last;
+            match at(d, &mut u_try) {
+                Ok(s) => {
+                    u_last = u_try;
+                    break s;
+                }
+                Err(e) => {
+                    j += 1;
+                    if j > 40 {
+                        return Err(e);
+                    }
+                    d = 0.5 * (da + d);
+                }
+            }
+        };
         if (sb.volume < v) != (sa.volume < v) {
             break (d, sb);
         }
