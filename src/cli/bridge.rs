@@ -1,1 +1,142 @@
-//! `wetgran bridge` (in progress).
+//! `wetgran bridge --volume V --gap S [--ratio r] [--theta DEG]`: one two-sphere liquid bridge,
+//! exact (Young–Laplace) and by Willett's closed form, printed as one JSON object.
+//!
+//! Units: lengths in the larger radius R1 = 1, r = R2/R1 ≤ 1, γ = 1, so V is in R1³, forces in
+//! γR1 and pressures in γ/R1. Output keys:
+//!
+//! * `exists`: S ≤ the Young–Laplace fold (the rupture gap of a volume-controlled bridge).
+//! * `pressure`: ΔP = P_liquid − P_gas (γ/R1), direct Young–Laplace solve; null if `!exists`.
+//! * `half_angles_deg`: [δ1, δ2], filling half-angles on sphere 1 (R1) and 2 (r), direct solve;
+//!   null if `!exists`.
+//! * `force`: attractive force from the exact table (the run-time law `ExactTable`); the
+//!   process-wide θ = 5° table when (r, V) lie on it, otherwise a small table built around the
+//!   query with the same method; null if `!exists`.
+//! * `force_willett`: Willett 2000 (c = 1.05, harmonic radius); null when S ≥ Willett's S_c.
+//! * `rupture_gap`: the Young–Laplace fold; `rupture_gap_willett`: Willett's S_c.
+use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, TableGrid, DEFAULT_THETA};
+use crate::step::liquid::laws::willett2000::{self, RadiusRule, WillettParams};
+use crate::step::liquid::laws::young_laplace::{self, Options};
+use anyhow::{bail, Result};
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct Args {
+    /// Liquid volume V of the bridge, in R1³ (R1 = larger radius = 1); > 0.
+    #[arg(long, allow_hyphen_values = true)]
+    pub volume: f64,
+    /// Surface gap S between the spheres, in R1; ≥ 0.
+    #[arg(long, allow_hyphen_values = true)]
+    pub gap: f64,
+    /// Radius ratio r = R2/R1, in (0, 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub ratio: f64,
+    /// Contact angle θ in degrees, in [0, 90).
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    pub theta: f64,
+}
+
+fn validate(a: &Args) -> Result<()> {
+    if !(a.volume.is_finite() && a.volume > 0.0) {
+        bail!(
+            "--volume must be a finite number > 0 (in R1^3), got {}",
+            a.volume
+        );
+    }
+    if !(a.gap.is_finite() && a.gap >= 0.0) {
+        bail!("--gap must be a finite number >= 0 (in R1), got {}", a.gap);
+    }
+    if !(a.ratio.is_finite() && a.ratio > 0.0 && a.ratio <= 1.0) {
+        bail!("--ratio r = R2/R1 must be in (0, 1], got {}", a.ratio);
+    }
+    if !(a.theta.is_finite() && a.theta >= 0.0 && a.theta < 90.0) {
+        bail!("--theta must be in [0, 90) degrees, got {}", a.theta);
+    }
+    Ok(())
+}
+
+/// The exact-table force at the query: the default table if it covers (θ, r, V), else a small
+/// table (r fixed, V within a factor 1.5, default σ resolution) built by the same code.
+fn table_force(s: f64, v: f64, r: f64, theta: f64) -> Result<f64> {
+    let def = TableGrid::default();
+    let covered = theta == DEFAULT_THETA
+        && r >= def.ratios[0]
+        && r <= def.ratios[def.ratios.len() - 1]
+        && v >= def.v_min
+        && v <= def.v_max;
+    let local;
+    let table = if covered {
+        BridgeTable::default_table()?
+    } else {
+        local = BridgeTable::build(&TableGrid {
+            ratios: vec![r],
+            v_min: v / 1.5,
+            v_max: v * 1.5,
+            n_volume: 5,
+            theta,
+            ..def
+        })?;
+        &local
+    };
+    match table.lookup(s, v, r, BeyondFold::Ruptured)? {
+        Some(b) => Ok(b.force),
+        // Only possible within rounding of the fold: the interpolated fold is that close to it.
+        None => Ok(table
+            .lookup(s, v, r, BeyondFold::HoldFoldValues)?
+            .map(|b| b.force)
+            .unwrap_or(0.0)),
+    }
+}
+
+/// Computes the JSON object `run` prints.
+pub fn compute(a: &Args) -> Result<Value> {
+    validate(a)?;
+    let theta = a.theta * PI / 180.0;
+    let (v, s, r) = (a.volume, a.gap, a.ratio);
+    let opts = Options::default();
+    let branch = young_laplace::stable_branch(v, r, theta, &opts)?;
+    let fold = branch.fold.gap;
+    let sc_w = willett2000::rupture_gap(v, 1.0, r, theta, RadiusRule::HarmonicMean)?;
+    let f_w = if s < sc_w {
+        Some(willett2000::force(
+            s,
+            v,
+            1.0,
+            r,
+            theta,
+            1.0,
+            WillettParams::default(),
+        )?)
+    } else {
+        None
+    };
+    let exact = young_laplace::solve_on_branch(s, &branch, &opts)?;
+    let out = match exact {
+        Some(b) => json!({
+            "exists": true,
+            "pressure": b.pressure,
+            "half_angles_deg": [b.delta1 * 180.0 / PI, b.delta2 * 180.0 / PI],
+            "force": table_force(s, v, r, theta)?,
+            "force_willett": f_w,
+            "rupture_gap": fold,
+            "rupture_gap_willett": sc_w,
+        }),
+        None => json!({
+            "exists": false,
+            "pressure": null,
+            "half_angles_deg": null,
+            "force": null,
+            "force_willett": f_w,
+            "rupture_gap": fold,
+            "rupture_gap_willett": sc_w,
+        }),
+    };
+    Ok(out)
+}
+
+/// `wetgran bridge`: prints one JSON object on stdout.
+pub fn run(args: &Args) -> Result<()> {
+    let v = compute(args)?;
+    println!("{v}");
+    Ok(())
+}

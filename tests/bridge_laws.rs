@@ -1,0 +1,505 @@
+//! Bridge laws against exact or independently computed answers.
+use std::f64::consts::PI;
+use wetgran::cli::bridge::{compute, Args};
+use wetgran::step::liquid::laws::bridge_table::{
+    BeyondFold, BridgeLaw, BridgeTable, TableGrid, DEFAULT_THETA,
+};
+use wetgran::step::liquid::laws::willett2000::{
+    self, RadiusRule, WillettCoefficient, WillettParams,
+};
+use wetgran::step::liquid::laws::young_laplace::{self as yl, Options};
+use wetgran::step::liquid::laws::BridgeError;
+
+const TH: f64 = DEFAULT_THETA;
+
+fn solve(v: f64, s: f64, r: f64, theta: f64) -> yl::Bridge {
+    yl::solve(v, s, r, theta, &Options::default())
+        .expect("solve")
+        .expect("bridge exists")
+}
+
+/// liquid_model.md §10.2, equal spheres, θ = 5°: (V, S, ΔP, δ°, F*), computed by the brief's
+/// author with an independent Young–Laplace shooting code and printed to the digits below.
+const REF: &[(f64, f64, f64, f64, f64)] = &[
+    (0.001, 0.0, -63.59, 9.63, 0.932),
+    (0.001, 0.02, -48.88, 6.99, 0.387),
+    (0.001, 0.05, -22.66, 5.65, 0.128),
+    (0.005, 0.0, -24.86, 14.81, 0.899),
+    (0.005, 0.05, -17.68, 10.70, 0.355),
+    (0.005, 0.1, -8.64, 9.50, 0.159),
+    (0.01, 0.0, -16.10, 17.90, 0.880),
+    (0.01, 0.02, -15.80, 16.03, 0.702),
+    (0.01, 0.05, -13.43, 14.00, 0.472),
+    (0.01, 0.1, -8.29, 12.29, 0.251),
+    (0.02, 0.0, -10.11, 21.70, 0.857),
+    (0.02, 0.05, -9.30, 18.11, 0.571),
+    (0.05, 0.0, -5.05, 28.13, 0.819),
+    (0.05, 0.1, -4.34, 22.77, 0.505),
+    (0.1, 0.0, -2.66, 34.38, 0.783),
+    (0.1, 0.1, -2.55, 29.39, 0.584),
+    (0.0005, 0.0, -93.48, 8.03, 0.943),
+    (0.002, 0.0, -42.83, 11.58, 0.920),
+    (0.03, 0.0, -7.54, 24.32, 0.842),
+    (0.07, 0.0, -3.77, 30.99, 0.803),
+    (0.15, 0.0, -1.66, 38.74, 0.758),
+];
+
+#[test]
+fn reference_bridges_of_the_brief() {
+    // Tolerance: 0.6 units of the last printed digit (the brief's own solver agrees with itself
+    // to 4-5 digits, so a printed value may be off by a little more than half a unit).
+    for &(v, s, dp, deg, fs) in REF {
+        let b = solve(v, s, 1.0, TH);
+        let f_star = b.force / (2.0 * PI);
+        assert!(
+            (b.pressure - dp).abs() <= 0.006,
+            "ΔP V={v} S={s}: {}",
+            b.pressure
+        );
+        assert!(
+            (b.delta1.to_degrees() - deg).abs() <= 0.006,
+            "δ V={v} S={s}: {}",
+            b.delta1.to_degrees()
+        );
+        assert!((f_star - fs).abs() <= 0.0006, "F* V={v} S={s}: {f_star}");
+        // Equal spheres: the profile is symmetric.
+        assert!((b.delta1 - b.delta2).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn rupture_folds_of_the_brief() {
+    // liquid_model.md §3.1 (fold re-checked there with an independent solver), 4 digits.
+    for (v, fold) in [
+        (0.001, 0.1024),
+        (0.01, 0.2228),
+        (0.05, 0.3882),
+        (0.1, 0.4966),
+    ] {
+        let f = yl::rupture_gap(v, 1.0, TH, &Options::default()).unwrap();
+        assert!(
+            (f.gap - fold).abs() <= 0.00005 + 1e-9,
+            "fold V={v}: {}",
+            f.gap
+        );
+        // The fold lies 2-3 % below Willett's S_c at θ = 5° (same table).
+        let sc = willett2000::rupture_gap(v, 1.0, 1.0, TH, RadiusRule::HarmonicMean).unwrap();
+        assert!(
+            f.gap < sc && f.gap > 0.96 * sc,
+            "fold {} vs S_c {sc}",
+            f.gap
+        );
+    }
+}
+
+#[test]
+fn gorge_and_contact_line_forces_agree() {
+    let mut worst: f64 = 0.0;
+    for &(v, s, r, th) in &[
+        (1e-5, 0.0, 1.0, TH),
+        (0.001, 0.05, 1.0, TH),
+        (0.01, 0.15, 1.0, TH),
+        (0.1, 0.3, 1.0, TH),
+        (0.01, 0.05, 0.6, TH),
+        (0.05, 0.2, 0.8, 20f64.to_radians()),
+        (0.003, 0.02, 1.0, 0.0),
+    ] {
+        let b = solve(v, s, r, th);
+        let g = b.force_gorge.expect("neck");
+        assert!(
+            ((g - b.force) / b.force).abs() < 1e-8,
+            "gorge {g} vs {}",
+            b.force
+        );
+        // Both contact lines carry the same force (first integral at each end).
+        let sh = b.shot;
+        assert!(((sh.force_contact2 - sh.force_contact1) / sh.force_contact1).abs() < 1e-8);
+        worst = worst.max(b.force_discrepancy);
+        if r < 1.0 {
+            assert!(
+                b.delta2 > b.delta1,
+                "smaller sphere has the larger filling angle"
+            );
+        }
+    }
+    println!("worst force-method discrepancy {worst:e}");
+}
+
+#[test]
+fn volume_and_gap_are_recovered_and_converged() {
+    for &(v, s, r) in &[(0.002, 0.03, 1.0), (0.04, 0.25, 0.7), (3e-5, 0.01, 0.5)] {
+        let b = solve(v, s, r, TH);
+        assert!(
+            (b.shot.volume / v - 1.0).abs() < 1e-12,
+            "V {}",
+            b.shot.volume
+        );
+        assert!((b.shot.gap - s).abs() < 1e-12, "S {}", b.shot.gap);
+        let fine = yl::shoot(b.shot.u, b.delta1, r, TH, 4 * Options::default().steps).unwrap();
+        // Independent of the step count: 4x the steps changes V and S by < 1e-8 (RK4 at the
+        // default 64 steps per unit τ: measured ≤ 4e-9).
+        assert!((fine.volume / v - 1.0).abs() < 1e-8);
+        assert!((fine.gap - s).abs() < 1e-8 * s.max(1e-3));
+        assert!((fine.force_contact1 - b.shot.force_contact1).abs() < 1e-12);
+        assert!(b.integration_error < 1e-8);
+    }
+}
+
+#[test]
+fn small_volume_contact_force_tends_to_2pi_cos_theta() {
+    // At contact F* → cos θ as V → 0 with a correction linear in δ (§10.2 numbers fall like
+    // V^¼). Richardson-extrapolate the two smallest volumes to δ = 0.
+    let target = 2.0 * PI * libm::cos(TH); // 6.2593 γR for θ = 5°
+    let a = solve(1e-6, 0.0, 1.0, TH);
+    let b = solve(1e-5, 0.0, 1.0, TH);
+    let c = solve(1e-4, 0.0, 1.0, TH);
+    assert!((target - a.force) < (target - b.force) && (target - b.force) < (target - c.force));
+    let f0 = (a.force * b.delta1 - b.force * a.delta1) / (b.delta1 - a.delta1);
+    assert!(
+        (f0 / target - 1.0).abs() < 2e-3,
+        "extrapolated {f0} vs {target}"
+    );
+    assert!((a.force / target - 1.0).abs() < 0.02);
+}
+
+#[test]
+fn toroidal_approximation_at_small_volume() {
+    // θ = 0, equal spheres, contact. Fisher's toroid with the exact filling angle δ:
+    // r1 = (1 − cos δ)/cos δ, r2 = sin δ − r1(1 − sin δ), ΔP = 1/r2 − 1/r1, gorge force
+    // F = π r2 (1 + r2/r1). For small V the meniscus is nearly a torus; tolerance 2 % (the brief
+    // quotes 2-6 % too small |ΔP| at V ~ 1e-3 … 0.1, shrinking with V).
+    for v in [1e-5, 1e-4] {
+        let b = solve(v, 0.0, 1.0, 0.0);
+        let d = b.delta1;
+        let (sd, cd) = (libm::sin(d), libm::cos(d));
+        let r1 = (1.0 - cd) / cd;
+        let r2 = sd - r1 * (1.0 - sd);
+        let dp_t = 1.0 / r2 - 1.0 / r1; // P_liquid − P_gas (< 0)
+        let f_t = PI * r2 * (1.0 + r2 / r1);
+        assert!(
+            (dp_t / b.pressure - 1.0).abs() < 0.02,
+            "ΔP {dp_t} vs {}",
+            b.pressure
+        );
+        assert!(dp_t.abs() < b.pressure.abs(), "toroid underestimates |ΔP|");
+        assert!((f_t / b.force - 1.0).abs() < 0.02, "F {f_t} vs {}", b.force);
+    }
+}
+
+#[test]
+fn no_solution_beyond_the_fold_one_inside() {
+    let o = Options::default();
+    for &(v, r) in &[(0.001, 1.0), (0.03, 0.7)] {
+        let br = yl::stable_branch(v, r, TH, &o).unwrap();
+        let sf = br.fold.gap;
+        assert!(yl::solve_on_branch(sf * (1.0 + 1e-6), &br, &o)
+            .unwrap()
+            .is_none());
+        let inside = yl::solve_on_branch(sf * (1.0 - 1e-6), &br, &o)
+            .unwrap()
+            .unwrap();
+        assert!((inside.shot.gap - sf * (1.0 - 1e-6)).abs() < 1e-12);
+        // Independent of the branch search: no (δ1, u) near the fold shoots to a gap beyond it
+        // with the right volume. Scan δ1 around the fold and solve V for u with a 1D root; the
+        // gap never exceeds the fold by more than the root tolerance.
+        let f = br.fold.shot;
+        for k in -4..=4 {
+            let d1 = f.delta1 * (1.0 + 0.002 * k as f64);
+            let mut lo = f.u - 2.0;
+            let mut hi = f.u + 2.0;
+            let g = |u: f64| yl::shoot(u, d1, r, TH, o.steps).map(|s| s.volume - v);
+            let (Ok(glo), Ok(ghi)) = (g(lo), g(hi)) else {
+                continue;
+            };
+            if (glo > 0.0) == (ghi > 0.0) {
+                continue;
+            }
+            for _ in 0..80 {
+                let m = 0.5 * (lo + hi);
+                if (g(m).unwrap() > 0.0) == (glo > 0.0) {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            let s = yl::shoot(0.5 * (lo + hi), d1, r, TH, o.steps).unwrap().gap;
+            assert!(s <= sf + 1e-9, "gap {s} beyond fold {sf}");
+        }
+    }
+}
+
+#[test]
+fn willett_values_by_hand() {
+    let p = WillettParams::default();
+    // V = 0.01, S = 0.05, R = 1: denominator 1 + 1.05·0.05·10 + 2.5·0.0025·100 = 2.15.
+    let f = willett2000::force(0.05, 0.01, 1.0, 1.0, TH, 1.0, p).unwrap();
+    assert!((f - 2.0 * PI * libm::cos(TH) / 2.15).abs() < 1e-12);
+    // Seed-literal 0.5: 1 + 0.25 + 0.625 = 1.875.
+    let pp = WillettParams {
+        coefficient: WillettCoefficient::PaperPrinted,
+        ..p
+    };
+    let f = willett2000::force(0.05, 0.01, 1.0, 1.0, TH, 1.0, pp).unwrap();
+    assert!((f - 2.0 * PI * libm::cos(TH) / 1.875).abs() < 1e-12);
+    // §10.2 lists F* = 0.463 (1.05) and 0.531 (0.5) for this case.
+    assert!((f / (2.0 * PI) - 0.531).abs() < 5e-4);
+    // Unequal: R1 = 1, R2 = 0.5 → R* = 2/3; S = 0.02, V = 0.004, γ = 2, θ = 0:
+    // R*/V = 166.67, √ = 12.910; denominator 1 + 1.05·0.02·12.910 + 2.5·4e-4·166.67 = 1.43778.
+    let f = willett2000::force(0.02, 0.004, 1.0, 0.5, 0.0, 2.0, p).unwrap();
+    let q: f64 = (2.0 / 3.0) / 0.004;
+    let den = 1.0 + 1.05 * 0.02 * q.sqrt() + 2.5 * 0.02 * 0.02 * q;
+    assert!((den - 1.437_775).abs() < 1e-5);
+    assert!((f - 2.0 * PI * (2.0 / 3.0) * 2.0 / den).abs() < 1e-12);
+    // At contact the force is 2πRγ cos θ for any V.
+    let f0 = willett2000::force(0.0, 0.123, 1.0, 1.0, TH, 1.0, p).unwrap();
+    assert!((f0 - 6.259_28).abs() < 1e-5);
+}
+
+#[test]
+fn willett_rupture_distance_values() {
+    let th = TH; // 1 + θ/2 = 1.0436332
+                 // V = 0.001: (1.0436332)(0.1 + 0.001) = 0.1054069; V = 0.01: (0.2154435 + 0.0046416)…
+    let cases = [(0.001, 0.105_406_95), (0.01, 0.229_688_3), (0.1, 0.506_9)];
+    for (v, sc) in cases {
+        let got = willett2000::rupture_gap(v, 1.0, 1.0, th, RadiusRule::HarmonicMean).unwrap();
+        assert!((got - sc).abs() < 1e-4 * sc.max(0.1), "S_c({v}) = {got}");
+    }
+    // Unequal with the harmonic radius R* = 2/3: (1 + θ/2)(V^⅓ + V^⅔/(10 R*)).
+    let v: f64 = 0.008; // V^⅓ = 0.2, V^⅔ = 0.04
+    let got = willett2000::rupture_gap(v, 1.0, 0.5, th, RadiusRule::HarmonicMean).unwrap();
+    assert!((got - (1.0 + th / 2.0) * (0.2 + 0.04 / (10.0 * 2.0 / 3.0))).abs() < 1e-12);
+    assert!(matches!(
+        willett2000::rupture_gap(-1.0, 1.0, 1.0, th, RadiusRule::HarmonicMean),
+        Err(BridgeError::InvalidVolume(_))
+    ));
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let o = Options::default();
+    assert!(matches!(
+        yl::solve(0.01, -1e-6, 1.0, TH, &o),
+        Err(BridgeError::InvalidGap(_))
+    ));
+    assert!(matches!(
+        yl::solve(f64::NAN, 0.0, 1.0, TH, &o),
+        Err(BridgeError::InvalidVolume(_))
+    ));
+    assert!(matches!(
+        yl::solve(0.01, 0.0, 1.5, TH, &o),
+        Err(BridgeError::InvalidRatio(_))
+    ));
+    assert!(matches!(
+        yl::solve(0.01, 0.0, 1.0, PI / 2.0, &o),
+        Err(BridgeError::InvalidContactAngle(_))
+    ));
+    assert!(matches!(
+        willett2000::force(0.0, 0.01, 0.0, 1.0, TH, 1.0, WillettParams::default()),
+        Err(BridgeError::InvalidRadius(_))
+    ));
+}
+
+#[test]
+fn deterministic_bits() {
+    let a = solve(0.0123, 0.0456, 0.77, TH);
+    let b = solve(0.0123, 0.0456, 0.77, TH);
+    assert_eq!(a.force.to_bits(), b.force.to_bits());
+    assert_eq!(a.pressure.to_bits(), b.pressure.to_bits());
+    assert_eq!(a.delta2.to_bits(), b.delta2.to_bits());
+    let g = TableGrid {
+        ratios: vec![0.9, 1.0],
+        v_min: 1e-3,
+        v_max: 1e-2,
+        n_volume: 4,
+        n_sigma: 9,
+        ..TableGrid::default()
+    };
+    let t1 = BridgeTable::build(&g).unwrap();
+    let t2 = BridgeTable::build(&g).unwrap();
+    assert_eq!(t1, t2);
+    let l1 = t1
+        .lookup(0.03, 0.004, 0.95, BeyondFold::HoldFoldValues)
+        .unwrap()
+        .unwrap();
+    let l2 = t2
+        .lookup(0.03, 0.004, 0.95, BeyondFold::HoldFoldValues)
+        .unwrap()
+        .unwrap();
+    assert_eq!(l1.force.to_bits(), l2.force.to_bits());
+}
+
+/// Deterministic pseudo-random numbers in [0, 1) (splitmix64).
+fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Max relative force and fold errors of the default table against direct solves at `n`
+/// random points (r, ln V, S/S_fold uniform).
+fn table_error(n: usize, seed: u64) -> (f64, f64) {
+    let tab = BridgeTable::default_table().unwrap();
+    let g = tab.grid();
+    let o = g.options;
+    let mut st = seed;
+    let (mut ef, mut es): (f64, f64) = (0.0, 0.0);
+    for _ in 0..n {
+        let r = g.ratios[0] + (1.0 - g.ratios[0]) * uniform(&mut st);
+        let lv = g.v_min.ln() + (g.v_max.ln() - g.v_min.ln()) * uniform(&mut st);
+        let v = libm::exp(lv);
+        let br = yl::stable_branch(v, r, g.theta, &o).unwrap();
+        let s = br.fold.gap * uniform(&mut st);
+        let d = yl::solve_on_branch(s, &br, &o).unwrap().unwrap();
+        let l = tab.lookup(s, v, r, BeyondFold::Ruptured).unwrap().unwrap();
+        ef = ef.max((l.force / d.force - 1.0).abs());
+        es = es.max((tab.rupture_gap(v, r).unwrap() / br.fold.gap - 1.0).abs());
+    }
+    (ef, es)
+}
+
+#[test]
+fn table_matches_direct_solves() {
+    // Measured max over 500 points: see the ignored sweep and `cargo bench --bench bridge`.
+    let (ef, es) = table_error(40, 7);
+    println!("table: max rel force error {ef:e}, max rel fold error {es:e}");
+    assert!(ef < 2e-3, "force interpolation error {ef}");
+    assert!(es < 2e-4, "fold interpolation error {es}");
+}
+
+#[test]
+#[ignore = "slow sweep (≈10 s): cargo test --release --test bridge_laws -- --ignored"]
+fn table_matches_direct_solves_sweep() {
+    let (ef, es) = table_error(500, 11);
+    println!("table (500 points): max rel force error {ef:e}, max rel fold error {es:e}");
+    assert!(ef < 3e-3);
+    assert!(es < 2e-4);
+}
+
+#[test]
+fn table_nodes_are_direct_solves() {
+    // On a node (r = 0.8, V = v_min, σ = 0 and 1) the table returns the direct solution.
+    let tab = BridgeTable::default_table().unwrap();
+    let g = tab.grid();
+    let br = yl::stable_branch(g.v_min, 0.8, g.theta, &g.options).unwrap();
+    let c = tab
+        .lookup(0.0, g.v_min, 0.8, BeyondFold::Ruptured)
+        .unwrap()
+        .unwrap();
+    assert!((c.force / (2.0 * PI * br.contact.force_contact1) - 1.0).abs() < 1e-12);
+    assert!((c.pressure + br.contact.u).abs() < 1e-9 * br.contact.u);
+    assert!((tab.rupture_gap(g.v_min, 0.8).unwrap() - br.fold.gap).abs() < 1e-14);
+    // Beyond the fold: held fold values, or none.
+    let s = br.fold.gap * 1.01;
+    let h = tab
+        .lookup(s, g.v_min, 0.8, BeyondFold::HoldFoldValues)
+        .unwrap()
+        .unwrap();
+    assert!(h.beyond_fold);
+    // The fold sits on a flat maximum of S, so its location (and F there) is only fixed to
+    // ~√ε: two traces at V one ulp apart (exp(ln V) in the table) agree to ~1e-7.
+    assert!((h.force / (2.0 * PI * br.fold.shot.force_contact1) - 1.0).abs() < 1e-6);
+    assert!(tab
+        .lookup(s, g.v_min, 0.8, BeyondFold::Ruptured)
+        .unwrap()
+        .is_none());
+    assert!(matches!(
+        tab.lookup(0.0, 0.5, 0.8, BeyondFold::Ruptured),
+        Err(BridgeError::OutsideTable { .. })
+    ));
+}
+
+#[test]
+fn bridge_law_switch() {
+    let w = BridgeLaw::Willett {
+        coefficient: WillettCoefficient::Willett2000,
+    };
+    let f = w.force(0.05, 0.01, 1.0, TH).unwrap();
+    assert!((f - 2.0 * PI * libm::cos(TH) / 2.15).abs() < 1e-12);
+    assert!((w.rupture_gap(0.01, 1.0, TH).unwrap() - 0.229_688_3).abs() < 1e-6);
+    let e = BridgeLaw::ExactTable;
+    let fe = e.force(0.05, 0.01, 1.0, TH).unwrap();
+    assert!(
+        (fe / (2.0 * PI) - 0.472).abs() < 1e-3,
+        "table F* {}",
+        fe / (2.0 * PI)
+    );
+    assert!((e.rupture_gap(0.01, 1.0, TH).unwrap() - 0.2228).abs() < 1e-4);
+    // Dimensional helper: radii 2 and 1.6, γ = 3 is r = 0.8 scaled by R1 = 2.
+    let fb = e.force_between(0.1, 0.08, 1.6, 2.0, TH, 3.0).unwrap();
+    let fr = e.force(0.05, 0.01, 0.8, TH).unwrap();
+    assert!((fb - 6.0 * fr).abs() < 1e-12 * fb);
+    assert!(matches!(
+        e.force(0.0, 0.01, 1.0, 0.2),
+        Err(BridgeError::OutsideTable { .. })
+    ));
+}
+
+fn args(volume: f64, gap: f64, ratio: f64, theta: f64) -> Args {
+    Args {
+        volume,
+        gap,
+        ratio,
+        theta,
+    }
+}
+
+#[test]
+fn cli_output() {
+    let v = compute(&args(0.01, 0.05, 1.0, 5.0)).unwrap();
+    assert_eq!(v["exists"], true);
+    assert!((v["pressure"].as_f64().unwrap() + 13.43).abs() < 0.005);
+    let ha = v["half_angles_deg"].as_array().unwrap();
+    assert!((ha[0].as_f64().unwrap() - 14.00).abs() < 0.005);
+    assert!((v["force"].as_f64().unwrap() / (2.0 * PI) - 0.472).abs() < 1e-3);
+    assert!((v["force_willett"].as_f64().unwrap() / (2.0 * PI) - 0.463).abs() < 5e-4);
+    assert!((v["rupture_gap"].as_f64().unwrap() - 0.2228).abs() < 5e-5);
+    assert!((v["rupture_gap_willett"].as_f64().unwrap() - 0.2297).abs() < 5e-5);
+    // Beyond the fold but inside Willett's S_c.
+    let v = compute(&args(0.01, 0.225, 1.0, 5.0)).unwrap();
+    assert_eq!(v["exists"], false);
+    assert!(v["pressure"].is_null() && v["force"].is_null() && v["half_angles_deg"].is_null());
+    assert!(v["force_willett"].as_f64().unwrap() > 0.0);
+    // Beyond both.
+    let v = compute(&args(0.01, 0.3, 1.0, 5.0)).unwrap();
+    assert!(v["force_willett"].is_null());
+    // Off the default table (θ = 10°, r = 0.45): a local table, close to the direct solve.
+    let v = compute(&args(0.02, 0.05, 0.45, 10.0)).unwrap();
+    let d = solve(0.02, 0.05, 0.45, 10f64.to_radians());
+    assert!((v["force"].as_f64().unwrap() / d.force - 1.0).abs() < 2e-3);
+}
+
+#[test]
+fn cli_bad_arguments() {
+    for (a, key) in [
+        (args(-0.01, 0.0, 1.0, 5.0), "--volume"),
+        (args(f64::NAN, 0.0, 1.0, 5.0), "--volume"),
+        (args(0.01, -0.01, 1.0, 5.0), "--gap"),
+        (args(0.01, f64::NAN, 1.0, 5.0), "--gap"),
+        (args(0.01, 0.0, 1.2, 5.0), "--ratio"),
+        (args(0.01, 0.0, 0.0, 5.0), "--ratio"),
+        (args(0.01, 0.0, 1.0, 90.0), "--theta"),
+        (args(0.01, 0.0, 1.0, -1.0), "--theta"),
+        (args(0.01, 0.0, 1.0, f64::INFINITY), "--theta"),
+    ] {
+        let e = compute(&a).unwrap_err().to_string();
+        assert!(e.contains(key), "{e}");
+        assert!(!e.contains('\n'), "one line: {e}");
+    }
+}
+
+#[test]
+fn cli_parses_negative_numbers_as_values() {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        a: Args,
+    }
+    let c = Cli::try_parse_from(["x", "--volume", "0.01", "--gap", "-0.5"]).unwrap();
+    assert_eq!(c.a.gap, -0.5);
+    assert_eq!(c.a.ratio, 1.0);
+    assert_eq!(c.a.theta, 5.0);
+    assert!(compute(&c.a).is_err());
+}
