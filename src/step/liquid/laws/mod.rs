@@ -64,7 +64,7 @@ pub(crate) fn check_ratio(r: f64) -> Result<(), BridgeError> {
 }
 
 pub(crate) fn check_theta(theta: f64) -> Result<(), BridgeError> {
-    if theta.is_finite() && theta >= 0.0 && theta < 0.5 * std::f64::consts::PI {
+    if (0.0..0.5 * std::f64::consts::PI).contains(&theta) {
         Ok(())
     } else {
         Err(BridgeError::InvalidContactAngle(theta))

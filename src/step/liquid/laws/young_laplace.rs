@@ -472,7 +472,7 @@ impl Curve<'_> {
         dg: f64,
     ) -> Result<((f64, f64), Shot), BridgeError> {
         let at = |q: f64| (xp.0 + q * n.0, xp.1 + q * n.1);
-        let (mut q0, (mut g0, mut sh0)) = (0.0, self.eval(xp)?);
+        let (mut q0, (mut g0, sh0)) = (0.0, self.eval(xp)?);
         if g0 == 0.0 {
             return Ok((xp, sh0));
         }
@@ -488,10 +488,8 @@ impl Curve<'_> {
             let q2 = q1 - g1 * (q1 - q0) / (g1 - g0);
             q0 = q1;
             g0 = g1;
-            sh0 = sh1;
             q1 = q2;
         }
-        let _ = sh0;
         Err(BridgeError::NoConvergence("continuation corrector"))
     }
     /// The branch point on the chart line base + p·t (corrected along the normal of t).

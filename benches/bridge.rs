@@ -1,0 +1,102 @@
+//! Bridge table: build time, lookup time (ns per query) and interpolation error against direct
+//! Young–Laplace solves. `cargo bench --bench bridge [-- N]` (N random points, default 300).
+use std::hint::black_box;
+use std::time::Instant;
+use wetgran::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, TableGrid};
+use wetgran::step::liquid::laws::young_laplace as yl;
+
+/// splitmix64 in [0, 1): fixed sequence, so the error report is reproducible.
+fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn main() {
+    let n: usize = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(300);
+    let grid = TableGrid::default();
+    let t0 = Instant::now();
+    let table = BridgeTable::build(&grid).expect("table");
+    let build = t0.elapsed();
+    let nodes = grid.ratios.len() * grid.n_volume * grid.n_sigma;
+    println!(
+        "build: {:.2} s for {} (r) x {} (V) x {} (sigma) = {nodes} nodes",
+        build.as_secs_f64(),
+        grid.ratios.len(),
+        grid.n_volume,
+        grid.n_sigma
+    );
+
+    let mut st = 42u64;
+    let pts: Vec<(f64, f64, f64, yl::StableBranch)> = (0..n)
+        .map(|_| {
+            let r = grid.ratios[0] + (1.0 - grid.ratios[0]) * uniform(&mut st);
+            let lv = grid.v_min.ln() + (grid.v_max.ln() - grid.v_min.ln()) * uniform(&mut st);
+            let v = libm::exp(lv);
+            let br = yl::stable_branch(v, r, grid.theta, &grid.options).expect("branch");
+            let s = br.fold.gap * uniform(&mut st);
+            (r, v, s, br)
+        })
+        .collect();
+
+    // Lookup timing over the query set, repeated.
+    let reps = 2000;
+    let t1 = Instant::now();
+    let mut acc = 0.0;
+    for _ in 0..reps {
+        for (r, v, s, _) in &pts {
+            let b = table
+                .lookup(
+                    black_box(*s),
+                    black_box(*v),
+                    black_box(*r),
+                    BeyondFold::HoldFoldValues,
+                )
+                .expect("lookup");
+            acc += b.map(|b| b.force).unwrap_or(0.0);
+        }
+    }
+    let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * pts.len()) as f64;
+    black_box(acc);
+    println!("lookup: {per:.0} ns per query");
+
+    // Direct solves (timed) and interpolation errors.
+    let t2 = Instant::now();
+    let (mut ef, mut ep, mut ed, mut es) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst = (0.0, 0.0, 0.0);
+    let mut disc = 0.0f64;
+    for (r, v, s, br) in &pts {
+        let d = yl::solve_on_branch(*s, br, &grid.options)
+            .expect("solve")
+            .expect("exists");
+        disc = disc.max(d.force_discrepancy);
+        let l = table
+            .lookup(*s, *v, *r, BeyondFold::Ruptured)
+            .expect("lookup")
+            .expect("inside fold");
+        let e = (l.force / d.force - 1.0).abs();
+        if e > ef {
+            ef = e;
+            worst = (*r, *v, *s / br.fold.gap);
+        }
+        ep = ep.max((l.pressure - d.pressure).abs() / d.pressure.abs().max(1.0));
+        ed = ed.max((l.delta1 - d.delta1).abs().max((l.delta2 - d.delta2).abs()));
+        es = es.max((table.rupture_gap(*v, *r).expect("fold") / br.fold.gap - 1.0).abs());
+    }
+    let direct = t2.elapsed().as_secs_f64() * 1e3 / pts.len() as f64;
+    println!("direct solve (branch already traced): {direct:.2} ms per query");
+    println!("interpolation error over {n} random points (r, ln V, S/S_fold uniform):");
+    println!(
+        "  max rel force error {ef:.2e} (worst at r = {:.3}, V = {:.3e}, S/S_fold = {:.3})",
+        worst.0, worst.1, worst.2
+    );
+    println!("  max pressure error {ep:.2e} (relative to max(|dP|, 1 gamma/R1))");
+    println!("  max filling-angle error {:.2e} deg", ed.to_degrees());
+    println!("  max rel fold (rupture gap) error {es:.2e}");
+    println!("gorge vs contact-line force: max rel discrepancy {disc:.2e}");
+}
