@@ -46,6 +46,8 @@ enum Command {
     Digest { file: PathBuf },
     /// Print a checkpoint's header.
     Info { file: PathBuf },
+    /// One two-sphere liquid bridge, exact (Young–Laplace) and by Willett's formula, as JSON.
+    Bridge(wetgran::cli::bridge::Args),
 }
 
 fn main() -> ExitCode {
@@ -117,6 +119,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let h = checkpoint::read_header(&file)?;
             println!("{}", serde_json::to_string_pretty(&h)?);
         }
+        Command::Bridge(args) => wetgran::cli::bridge::run(&args)?,
     }
     Ok(())
 }

@@ -22,7 +22,13 @@ fn run_digest_info_resume() {
     let sc = dir.join("s.toml");
     std::fs::write(&sc, SMALL_POUR).unwrap();
     let out = dir.join("run");
-    let (ok, _, err) = wetgran(&["run", sc.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let (ok, _, err) = wetgran(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert!(ok, "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -32,7 +38,11 @@ fn run_digest_info_resume() {
     assert_eq!(digest.len(), 64);
     assert!(summary["wall_seconds"]["stages"]["nlgs"].as_f64().unwrap() > 0.0);
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
-    assert_eq!(series.lines().count(), 1 + 30, "header + a row every 10 steps");
+    assert_eq!(
+        series.lines().count(),
+        1 + 30,
+        "header + a row every 10 steps"
+    );
     assert!(out.join("scenario.resolved.toml").exists());
 
     let fin = out.join("checkpoints/final.wgc");
@@ -41,11 +51,19 @@ fn run_digest_info_resume() {
     assert_eq!(stdout.lines().last().unwrap(), digest);
     let (ok, stdout, _) = wetgran(&["info", fin.to_str().unwrap()]);
     assert!(ok);
-    assert!(stdout.contains("\"step\": 300") && stdout.contains("\"scenario_name\": \"small-pour\""));
+    assert!(
+        stdout.contains("\"step\": 300") && stdout.contains("\"scenario_name\": \"small-pour\"")
+    );
 
     let mid = out.join("checkpoints/ckpt_0000000100.wgc");
     let out2 = dir.join("resumed");
-    let (ok, _, err) = wetgran(&["resume", mid.to_str().unwrap(), "--out", out2.to_str().unwrap(), "--quiet"]);
+    let (ok, _, err) = wetgran(&[
+        "resume",
+        mid.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert!(ok, "{err}");
     let s2: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
@@ -57,7 +75,11 @@ fn run_digest_info_resume() {
 fn errors_are_one_line_and_non_zero() {
     let dir = temp_dir("cli-errors");
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, SMALL_POUR.replace("max_sweeps = 300", "max_sweep = 300")).unwrap();
+    std::fs::write(
+        &bad,
+        SMALL_POUR.replace("max_sweeps = 300", "max_sweep = 300"),
+    )
+    .unwrap();
     let out = dir.join("o");
     let (ok, _, err) = wetgran(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(!ok);
@@ -72,8 +94,18 @@ fn errors_are_one_line_and_non_zero() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
         assert!(err.contains("not a wetgran checkpoint"), "{err}");
     }
-    let (ok, _, err) = wetgran(&["resume", dir.join("none.wgc").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (ok, _, err) = wetgran(&[
+        "resume",
+        dir.join("none.wgc").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
-    let (ok, _, err) = wetgran(&["run", dir.join("missing.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (ok, _, err) = wetgran(&[
+        "run",
+        dir.join("missing.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!ok && err.contains("cannot read"), "{err}");
 }

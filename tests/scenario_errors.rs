@@ -46,7 +46,12 @@ fn unknown_key_is_named_with_its_line() {
 #[test]
 fn out_of_range_values_name_key_and_line() {
     let cases = [
-        ("tolerance = 1e-5", "tolerance = -1.0", "solver.tolerance", 5),
+        (
+            "tolerance = 1e-5",
+            "tolerance = -1.0",
+            "solver.tolerance",
+            5,
+        ),
         ("dt = 0.01", "dt = 0.0", "dt", 2),
         ("radius = 0.5", "radius = -0.5", "particles.radius", 10),
         (
@@ -59,7 +64,9 @@ fn out_of_range_values_name_key_and_line() {
     for (from, to, key, line) in cases {
         let text = GOOD.replace(from, to);
         match err(&text) {
-            ScenarioError::Invalid { key: k, line: l, .. } => {
+            ScenarioError::Invalid {
+                key: k, line: l, ..
+            } => {
                 assert_eq!(k, key);
                 assert_eq!(l, Some(line), "{key}");
             }
@@ -74,7 +81,9 @@ fn semantic_errors_are_refused() {
         "name = \"a\"\n",
         "name = \"a\"\nwalls.nowhere = { control = \"fixed\" }\n",
     );
-    assert!(err(&bad_wall).to_string().contains("no wall named `nowhere`"));
+    assert!(err(&bad_wall)
+        .to_string()
+        .contains("no wall named `nowhere`"));
     let relax = GOOD.replace("tolerance = 1e-5", "tolerance = 1e-5\nrelaxation = 1.5");
     assert!(err(&relax).to_string().contains("solver.relaxation"));
     let nan = GOOD.replace("dt = 0.01", "dt = nan");

@@ -127,7 +127,8 @@ fn generate(sc: &Scenario, rng: &mut Rngs) -> Result<Particles, ScenarioError> {
             }
             // Random sequential addition jams near a solid fraction of 0.38 (monodisperse
             // spheres): refuse what cannot be placed instead of trying for minutes.
-            let grain_volume = *count as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
+            let grain_volume =
+                *count as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
             let region_volume = (hi - lo).iter().product::<f64>();
             if grain_volume > 0.35 * region_volume {
                 return Err(invalid(
