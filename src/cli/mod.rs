@@ -1,3 +1,5 @@
 //! The `wetgran` command line.
 pub mod bridge;
+pub mod envelope;
 pub mod network;
+pub mod plot;

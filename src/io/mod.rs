@@ -1,3 +1,4 @@
 //! Files: checkpoints, series, summaries, VTK.
 pub mod checkpoint;
+pub mod plot;
 pub mod vtk;

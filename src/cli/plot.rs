@@ -1,0 +1,130 @@
+//! `wetgran plot RUN_DIR... [--out DIR]`: stress–strain figures of triaxial runs.
+//!
+//! Writes two 1200×800 PNGs into the output folder (default: the run folder when one run is
+//! given; `--out` is required for several, and is created if missing):
+//!
+//! * `q_eps.png`: deviatoric stress q = σ₁ − σ₃ against axial strain ε_A (in %), one curve per
+//!   run, the q_max averaging window shaded and each run's q_max drawn as a dashed level over it;
+//! * `epsv_eps.png`: volumetric strain ε_V (in %) against ε_A (in %).
+//!
+//! Every row of `series.csv` with finite `eps_a` and `q` (resp. `eps_v`) is plotted; σ₃ in the
+//! legend and the window come from `summary.json`'s `triaxial` block. The written paths are
+//! printed one per line.
+use crate::io::plot::run_dir::{read_series, read_summary, run_name, Series, DEFAULT_WINDOW};
+use crate::io::plot::{fmt_num, line_chart, Curve, LineChart};
+use anyhow::{anyhow, bail, Result};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct Args {
+    /// Run folders of triaxial runs (each with series.csv and summary.json).
+    #[arg(required = true)]
+    pub runs: Vec<PathBuf>,
+    /// Output folder for q_eps.png and epsv_eps.png (default: the run folder; required with
+    /// several runs).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// File names written into the output folder.
+pub const Q_PLOT: &str = "q_eps.png";
+pub const EPSV_PLOT: &str = "epsv_eps.png";
+
+struct RunCurves {
+    label: String,
+    q: Vec<(f64, f64)>,
+    epsv: Vec<(f64, f64)>,
+    window: (f64, f64),
+    q_max: f64,
+}
+
+fn load(dir: &std::path::Path) -> Result<RunCurves> {
+    let summary = read_summary(dir)?;
+    let path = dir.join("series.csv");
+    let s: Series = read_series(&path, &["eps_a", "eps_v", "q"])?;
+    let q = s.finite_pairs("eps_a", "q", 100.0, 1.0)?;
+    if q.is_empty() {
+        bail!(
+            "{}: no row has finite eps_a and q values (no shear phase recorded?)",
+            path.display()
+        );
+    }
+    let epsv = s.finite_pairs("eps_a", "eps_v", 100.0, 100.0)?;
+    let t = &summary.triaxial;
+    Ok(RunCurves {
+        label: format!("{}\nσ₃ = {}", run_name(dir), fmt_num(t.sigma3)),
+        q,
+        epsv,
+        window: t.window.unwrap_or(DEFAULT_WINDOW),
+        q_max: t.q_max,
+    })
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let out = match (&args.out, args.runs.as_slice()) {
+        (Some(o), _) => o.clone(),
+        (None, [one]) => one.clone(),
+        (None, []) => bail!("no run folders given"),
+        (None, _) => bail!("--out DIR is required when plotting several runs"),
+    };
+    let runs = args
+        .runs
+        .iter()
+        .map(|d| load(d))
+        .collect::<Result<Vec<_>>>()?;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| anyhow!("{}: cannot create the output folder: {e}", out.display()))?;
+
+    let mut bands: Vec<(f64, f64)> = Vec::new();
+    for r in &runs {
+        let b = (100.0 * r.window.0, 100.0 * r.window.1);
+        if !bands.contains(&b) {
+            bands.push(b);
+        }
+    }
+    let band_label = match bands.as_slice() {
+        [(lo, hi)] => format!("q_max window\nε_A = {}–{} %", fmt_num(*lo), fmt_num(*hi)),
+        _ => "q_max windows".to_string(),
+    };
+    let q_chart = LineChart {
+        title: "Deviatoric stress vs axial strain".to_string(),
+        x_label: "axial strain ε_A [%]".to_string(),
+        y_label: "deviatoric stress q = σ₁ − σ₃ [u_p]".to_string(),
+        curves: runs
+            .iter()
+            .map(|r| Curve {
+                label: r.label.clone(),
+                points: r.q.clone(),
+                level: Some((100.0 * r.window.0, 100.0 * r.window.1, r.q_max)),
+            })
+            .collect(),
+        bands,
+        band_label,
+        level_label: "q_max (window mean)".to_string(),
+        include_zero: true,
+    };
+    let epsv_chart = LineChart {
+        title: "Volumetric strain vs axial strain".to_string(),
+        x_label: "axial strain ε_A [%]".to_string(),
+        y_label: "volumetric strain ε_V [%]".to_string(),
+        curves: runs
+            .iter()
+            .map(|r| Curve {
+                label: r.label.clone(),
+                points: r.epsv.clone(),
+                level: None,
+            })
+            .collect(),
+        bands: Vec::new(),
+        band_label: String::new(),
+        level_label: String::new(),
+        include_zero: true,
+    };
+    let q_path = out.join(Q_PLOT);
+    line_chart(&q_path, &q_chart)?;
+    println!("{}", q_path.display());
+    let v_path = out.join(EPSV_PLOT);
+    line_chart(&v_path, &epsv_chart)?;
+    println!("{}", v_path.display());
+    Ok(())
+}
