@@ -50,6 +50,9 @@ fn fd_error(
     var.sqrt()
 }
 
+/// Reads one quantity off a fit.
+type Getter = fn(&envelope::Envelope) -> f64;
+
 fn close(x: f64, y: f64, rel: f64) -> bool {
     (x - y).abs() <= rel * (1.0 + y.abs())
 }
@@ -134,7 +137,7 @@ fn error_propagation_matches_finite_differences() {
         (50.0, 37.0, 0.4),
     ];
     let e = fit(&pts).unwrap();
-    let checks: [(&str, Option<f64>, fn(&envelope::Envelope) -> f64); 5] = [
+    let checks: [(&str, Option<f64>, Getter); 5] = [
         ("a", e.a_err, |e| e.a),
         ("c", e.c_err, |e| e.c),
         ("psi", e.psi_err_deg, |e| e.psi_deg),
@@ -433,7 +436,19 @@ fn plot_cli_end_to_end() {
     plot::run(&cli.args).unwrap();
     assert_png(&dirs[0].join("q_eps.png"), 1200, 800);
     assert_png(&dirs[0].join("epsv_eps.png"), 1200, 800);
-    // Several: --out (created).
+    // Several: --out (created); a long folder name is shortened in the legend.
+    let mut dirs = dirs;
+    let long = Run {
+        sigma3: 30.0,
+        q_max: 21.0,
+        stderr: None,
+        liquid: None,
+    };
+    dirs.push(write_run(
+        &root,
+        "triaxial-dry-seed-0001-sigma3-30-a-very-long-folder-name",
+        &long,
+    ));
     let out = root.join("figs/all");
     let args = plot::Args {
         runs: dirs.clone(),
@@ -449,6 +464,25 @@ fn plot_cli_end_to_end() {
     };
     let msg = plot::run(&args).unwrap_err().to_string();
     assert!(msg.contains("--out"), "{msg}");
+}
+
+#[test]
+fn axis_ranges_and_labels_are_sane() {
+    use wetgran::io::plot::{axis_range, fmt_num};
+    assert_eq!(
+        axis_range([f64::NAN, f64::INFINITY], 0.05, false),
+        (0.0, 1.0)
+    );
+    assert_eq!(axis_range([], 0.05, false), (0.0, 1.0));
+    assert_eq!(axis_range([0.0], 0.05, true), (-1.0, 1.0));
+    assert_eq!(axis_range([5.0, 5.0], 0.05, false), (4.5, 5.5));
+    assert_eq!(axis_range([0.0, 10.0], 0.1, true), (0.0, 11.0));
+    assert_eq!(axis_range([-2.0, 8.0], 0.1, false), (-3.0, 9.0));
+    let (a, b) = axis_range([-f64::MAX, f64::MAX], 0.1, false);
+    assert!(a.is_finite() && b.is_finite() && a < b);
+    assert_eq!(fmt_num(100.0 * 0.035), "3.5");
+    assert_eq!(fmt_num(-0.0), "0");
+    assert_eq!(fmt_num(20.0), "20");
 }
 
 fn err_of(r: anyhow::Result<()>) -> String {

@@ -25,15 +25,17 @@ const AXIS_DESC_PX: u32 = 26;
 const TICK_PX: u32 = 21;
 const LEGEND_PX: u32 = 21;
 
-/// Colour-blind-friendly qualitative palette (Okabe–Ito, without yellow), cycled by index.
-const PALETTE: [RGBColor; 7] = [
+/// Colour-blind-friendly qualitative palette (Okabe–Ito without yellow and black, then Tol's
+/// wine and olive), cycled by index. Black is kept for the q_max levels.
+const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
     RGBColor(86, 180, 233),
     RGBColor(230, 159, 0),
-    RGBColor(0, 0, 0),
+    RGBColor(136, 34, 85),
+    RGBColor(153, 153, 51),
 ];
 
 /// The colour of series number `i`.
@@ -244,17 +246,31 @@ pub fn axis_range(
         return (0.0, 1.0);
     }
     let width = hi - lo;
-    if !(width > 0.0 && width.is_finite()) {
-        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-        return (lo - half, hi + half);
-    }
-    let (a, b) = (lo - pad * width, hi + pad * width);
-    // Padding must not push a range that starts at 0 below it.
-    let a = if include_zero && lo == 0.0 { 0.0 } else { a };
-    if a.is_finite() && b.is_finite() {
+    let (a, b) = if !(width > 0.0 && width.is_finite()) {
+        let half = if lo == 0.0 && hi == 0.0 {
+            1.0
+        } else {
+            0.1 * lo.abs().max(hi.abs())
+        };
+        (lo - half, hi + half)
+    } else {
+        // Padding must not push a range that starts at 0 below it.
+        let a = if include_zero && lo == 0.0 {
+            0.0
+        } else {
+            lo - pad * width
+        };
+        (a, hi + pad * width)
+    };
+    sane_range(a, b)
+}
+
+/// (a, b) if both are finite and a < b, else (0, 1): plotters gets no degenerate range.
+pub fn sane_range(a: f64, b: f64) -> (f64, f64) {
+    if a.is_finite() && b.is_finite() && a < b {
         (a, b)
     } else {
-        (lo, hi)
+        (0.0, 1.0)
     }
 }
 
@@ -394,7 +410,7 @@ pub struct EnvelopeSeries {
 pub fn envelope_chart(path: &Path, title: &str, groups: &[EnvelopeSeries]) -> Result<()> {
     let sigmas = || groups.iter().flat_map(|g| g.points.iter().map(|p| p.0));
     let (lo, hi) = axis_range(sigmas(), 0.0, true);
-    let (x0, x1) = (1.1 * lo, 1.1 * hi);
+    let (x0, x1) = sane_range(1.1 * lo, 1.1 * hi);
     let ys = groups.iter().flat_map(|g| {
         let (a, c) = g.line;
         g.points
