@@ -424,6 +424,9 @@ fn envelope_cli_end_to_end() {
         "{g}"
     );
     envelope::run(&args).unwrap();
+    // Folders stay behind only when a test fails, for inspection.
+    let _ = std::fs::remove_dir_all(&root);
+    let _ = std::fs::remove_dir_all(&root2);
 }
 
 #[test]
@@ -464,6 +467,7 @@ fn plot_cli_end_to_end() {
     };
     let msg = plot::run(&args).unwrap_err().to_string();
     assert!(msg.contains("--out"), "{msg}");
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -618,4 +622,5 @@ fn bad_run_folders_give_one_clear_error() {
     // clap refuses no run folders at all.
     assert!(EnvelopeCli::try_parse_from(["envelope"]).is_err());
     assert!(PlotCli::try_parse_from(["plot", "--out", "x"]).is_err());
+    let _ = std::fs::remove_dir_all(&root);
 }
