@@ -376,3 +376,51 @@ fn lone_stress_wall_accelerates() {
     let expect = 10.0 - a * dt * dt * (steps * (steps + 1)) as f64 / 2.0;
     assert!(rel(z, expect) < 1e-12, "wall at {z}, expected {expect}");
 }
+
+/// Every sweep order converges to the same exact column forces (the order is a choice of
+/// path, not of answer, when the answer is unique).
+#[test]
+fn every_sweep_order_gives_the_exact_column() {
+    for order in ["sorted", "random", "coloured"] {
+        let list: Vec<_> = (0..6)
+            .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
+            .collect();
+        let toml = format!(
+            "name = \"orders\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
+            TIGHT.replace("\"sorted\"", &format!("\"{order}\"")),
+            grains(&list)
+        );
+        let (mut w, p, mut ws) = setup(&toml);
+        advance(&mut w, &p, &mut ws, 3);
+        for k in 0..5u32 {
+            let f = force(&w, k, k + 1)[2];
+            assert!(
+                rel(f, (5 - k) as f64 * mass(1.0)) < 1e-10,
+                "{order}: contact {k}: {f}"
+            );
+        }
+    }
+}
+
+/// A non-finite value appearing mid-run stops the step with a diagnostic and leaves the
+/// state exactly as it was before the step.
+#[test]
+fn non_finite_state_is_refused_and_state_kept() {
+    let toml = format!(
+        "name = \"nan\"\ndt = 0.01\n{TIGHT}\n{}\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 10 }}\n",
+        grains(&[(0.0, 0.0, 0.0, 1.0), (5.0, 0.0, 0.0, 1.0)])
+    );
+    let (mut w, p, mut ws) = setup(&toml);
+    advance(&mut w, &p, &mut ws, 2);
+    w.coupling.body_forces.push(wetgran::world::BodyForce {
+        particle: 1,
+        force: wetgran::math::Vec3::new(f64::NAN, 0.0, 0.0),
+    });
+    let before = wetgran::diag::world_digest(&w);
+    let e = wetgran::step::step(&mut w, &p, &mut ws).unwrap_err();
+    assert!(
+        matches!(e, wetgran::step::StepError::NonFinite { step: 2, body: 1 }),
+        "{e}"
+    );
+    assert_eq!(wetgran::diag::world_digest(&w), before);
+}

@@ -15,6 +15,20 @@ pub struct Observables {
     pub solid_fraction: f64,
     /// Stress on each wall: normal reaction / current area (NaN where the area is 0).
     pub wall_stress: Vec<f64>,
+    /// Triaxial measures relative to the start of the current phase (NaN without a box):
+    /// σ1 from the top wall (z_max), σ3 the mean of the four side walls, q = σ1 − σ3,
+    /// ε_A = |L_z − L_z0|/L_z0, ε_V = (V − V0)/V0.
+    pub sigma1: f64,
+    pub sigma3: f64,
+    pub q: f64,
+    pub eps_a: f64,
+    pub eps_v: f64,
+    /// Mean coordination number of non-rattlers, 2 N_c / N_nr, where N_c counts every
+    /// force-carrying contact (a wall contact counts as one contact, like a contact with a
+    /// grain of infinite size); rattlers (< 4 force-carrying contacts) are removed iteratively.
+    /// A frictionless isostatic packing between six walls has exactly 6 + 12/N_nr.
+    pub coordination: f64,
+    pub non_rattlers: u32,
 }
 
 pub fn observe(world: &World, stats: &StepStats) -> Observables {
@@ -25,7 +39,7 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
         ext[2].unwrap_or(f64::NAN),
     ];
     let volume = extents[0] * extents[1] * extents[2];
-    let wall_stress = (0..world.walls.len())
+    let wall_stress: Vec<f64> = (0..world.walls.len())
         .map(|w| {
             let a = wall_area(world, w);
             let f = stats.solid.wall_force.get(w).copied().unwrap_or(0.0);
@@ -36,7 +50,35 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
             }
         })
         .collect();
+    let named = |n: &str| {
+        world
+            .walls
+            .iter()
+            .position(|w| w.name == n)
+            .map(|w| wall_stress[w])
+            .unwrap_or(f64::NAN)
+    };
+    let sigma1 = named("z_max");
+    let sigma3 = (named("x_min") + named("x_max") + named("y_min") + named("y_max")) / 4.0;
+    let e0 = world.phase.extents_at_start;
+    let v0 = e0[0] * e0[1] * e0[2];
+    let (coordination, non_rattlers) = coordination(world);
     Observables {
+        sigma1,
+        sigma3,
+        q: sigma1 - sigma3,
+        eps_a: if e0[2] > 0.0 {
+            (extents[2] - e0[2]).abs() / e0[2]
+        } else {
+            f64::NAN
+        },
+        eps_v: if v0 > 0.0 {
+            (volume - v0) / v0
+        } else {
+            f64::NAN
+        },
+        coordination,
+        non_rattlers,
         step: world.clock.step,
         time: world.clock.time(),
         kinetic_energy: world.particles.kinetic_energy(),
@@ -44,5 +86,60 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
         volume,
         solid_fraction: world.particles.volume() / volume,
         wall_stress,
+    }
+}
+
+/// Force-carrying contacts (|P| > 1e-8 ⟨|P|⟩ over the saved impulses) per grain, rattlers
+/// (< 4 contacts, a wall contact counting one) removed until none is left; returns
+/// (2 N_c / N_nr, N_nr) with N_c the contacts among non-rattlers, wall contacts included.
+pub fn coordination(world: &World) -> (f64, u32) {
+    let c = &world.contacts;
+    let n = world.particles.len();
+    if c.is_empty() || n == 0 {
+        return (0.0, 0);
+    }
+    let mean = c.impulse.iter().map(|p| p.norm()).sum::<f64>() / c.len() as f64;
+    let carrying: Vec<(usize, Option<usize>)> = c
+        .keys
+        .iter()
+        .zip(&c.impulse)
+        .filter(|(_, p)| p.norm() > 1e-8 * mean)
+        .map(|(&k, _)| {
+            let (i, j) = crate::world::split_key(k);
+            (i as usize, ((j as usize) < n).then_some(j as usize))
+        })
+        .collect();
+    let mut alive = vec![true; n];
+    loop {
+        let mut count = vec![0u32; n];
+        for &(i, j) in &carrying {
+            match j {
+                Some(j) if alive[i] && alive[j] => {
+                    count[i] += 1;
+                    count[j] += 1;
+                }
+                None if alive[i] => count[i] += 1,
+                _ => {}
+            }
+        }
+        let mut changed = false;
+        for i in 0..n {
+            if alive[i] && count[i] < 4 {
+                alive[i] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            let nr = alive.iter().filter(|&&a| a).count();
+            let n_c = carrying
+                .iter()
+                .filter(|&&(i, j)| alive[i] && j.is_none_or(|j| alive[j]))
+                .count();
+            return if nr > 0 {
+                (2.0 * n_c as f64 / nr as f64, nr as u32)
+            } else {
+                (0.0, 0)
+            };
+        }
     }
 }

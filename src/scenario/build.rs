@@ -106,6 +106,52 @@ fn generate(sc: &Scenario, rng: &mut Rngs) -> Result<Particles, ScenarioError> {
                 }
             }
         }
+        ParticlesSpec::Dense {
+            count,
+            radius,
+            radius_spread,
+            min,
+            max,
+            overlap_tolerance,
+            max_iterations,
+        } => {
+            let lo = Vec3::new(min[0], min[1], min[2]);
+            let hi = Vec3::new(max[0], max[1], max[2]);
+            let r_max = radius * (1.0 + radius_spread);
+            if (hi - lo).iter().any(|&s| s <= 2.0 * r_max) {
+                return Err(invalid(
+                    sc,
+                    "particles.max",
+                    "region is smaller than one grain",
+                ));
+            }
+            for _ in 0..*count {
+                let r = radius * (1.0 + radius_spread * (2.0 * u() - 1.0));
+                let x = Vec3::new(
+                    lo.x + r + (hi.x - lo.x - 2.0 * r) * u(),
+                    lo.y + r + (hi.y - lo.y - 2.0 * r) * u(),
+                    lo.z + r + (hi.z - lo.z - 2.0 * r) * u(),
+                );
+                p.push_sphere(x, Vec3::zeros(), r, rho);
+            }
+            let phi = p.volume() / (hi - lo).iter().product::<f64>();
+            if phi > 0.62 {
+                return Err(invalid(
+                    sc,
+                    "particles.count",
+                    &format!("{count} grains fill {phi:.3} of the region; a dense random packing needs ≤ 0.62"),
+                ));
+            }
+            if let Err(worst) =
+                relax_overlaps(&mut p, lo, hi, overlap_tolerance * radius, *max_iterations)
+            {
+                return Err(invalid(
+                    sc,
+                    "particles.max_iterations",
+                    &format!("overlaps not removed after {max_iterations} iterations (largest {worst:.3e}); lower the count or raise max_iterations"),
+                ));
+            }
+        }
         ParticlesSpec::Random {
             count,
             radius,
@@ -207,6 +253,51 @@ fn generate(sc: &Scenario, rng: &mut Rngs) -> Result<Particles, ScenarioError> {
         }
     }
     Ok(p)
+}
+
+/// Jacobi push-apart: every overlapping pair is moved apart by its overlap (shared in
+/// proportion to the other grain's radius³, i.e. inverse mass), centres are kept inside the
+/// region, until the largest overlap is below `tol`. Returns the largest overlap on failure.
+fn relax_overlaps(
+    p: &mut Particles,
+    lo: Vec3,
+    hi: Vec3,
+    tol: f64,
+    max_iter: u32,
+) -> Result<(), f64> {
+    let mut grid = crate::geometry::broad_phase::CellGrid::default();
+    let mut pairs = Vec::new();
+    let mut shift = vec![Vec3::zeros(); p.len()];
+    let mut worst = f64::INFINITY;
+    for _ in 0..max_iter {
+        grid.pairs(&p.pos, &p.radius, 0.0, &mut pairs);
+        worst = pairs.iter().map(|q| -q.gap).fold(0.0, f64::max);
+        if worst < tol {
+            return Ok(());
+        }
+        shift.iter_mut().for_each(|s| *s = Vec3::zeros());
+        for q in &pairs {
+            let (i, j) = (q.i as usize, q.j as usize);
+            let d = p.pos[j] - p.pos[i];
+            let n = crate::math::normalize_or(d, Vec3::x());
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let (mi, mj) = (ri * ri * ri, rj * rj * rj);
+            // Slight over-correction (1.05) so that tangent pairs end just apart.
+            let s = n * (-q.gap * 1.05);
+            shift[i] -= s * (mj / (mi + mj));
+            shift[j] += s * (mi / (mi + mj));
+        }
+        for i in 0..p.len() {
+            let r = p.radius[i];
+            let x = p.pos[i] + shift[i];
+            p.pos[i] = Vec3::new(
+                x.x.clamp(lo.x + r, hi.x - r),
+                x.y.clamp(lo.y + r, hi.y - r),
+                x.z.clamp(lo.z + r, hi.z - r),
+            );
+        }
+    }
+    Err(worst)
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {

@@ -120,6 +120,22 @@ pub enum ParticlesSpec {
         #[serde(default)]
         max_speed: f64,
     },
+    /// A dense random packing made without dynamics: random centres in the region, then
+    /// overlaps removed by repeated pairwise push-apart until the largest overlap is below
+    /// `overlap_tolerance` × radius. Reaches solid fractions near 0.6 in seconds; a fast
+    /// alternative to compaction from a gas (the grains start at rest, with no contact forces).
+    Dense {
+        count: u32,
+        radius: f64,
+        #[serde(default)]
+        radius_spread: f64,
+        min: [f64; 3],
+        max: [f64; 3],
+        #[serde(default = "default_overlap_tolerance")]
+        overlap_tolerance: f64,
+        #[serde(default = "default_relax_iterations")]
+        max_iterations: u32,
+    },
     /// Simple-cubic lattice of `n` spheres with the given spacing from `origin`.
     Lattice {
         n: [u32; 3],
@@ -132,6 +148,13 @@ pub enum ParticlesSpec {
     },
     /// Explicit grains.
     List { grains: Vec<GrainSpec> },
+}
+
+fn default_overlap_tolerance() -> f64 {
+    1e-6
+}
+fn default_relax_iterations() -> u32 {
+    100_000
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

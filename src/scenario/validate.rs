@@ -215,6 +215,28 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             c.region("particles", *min, *max);
             c.non_negative("particles.max_speed", *max_speed);
         }
+        ParticlesSpec::Dense {
+            count,
+            radius,
+            radius_spread,
+            min,
+            max,
+            overlap_tolerance,
+            max_iterations,
+        } => {
+            if *count == 0 {
+                c.fail("particles.count", "must be ≥ 1".into());
+            }
+            c.positive("particles.radius", *radius);
+            if !(*radius_spread >= 0.0 && *radius_spread < 1.0) {
+                c.fail("particles.radius_spread", "must lie in [0, 1)".into());
+            }
+            c.region("particles", *min, *max);
+            c.positive("particles.overlap_tolerance", *overlap_tolerance);
+            if *max_iterations == 0 {
+                c.fail("particles.max_iterations", "must be ≥ 1".into());
+            }
+        }
         ParticlesSpec::Lattice {
             n,
             radius,
