@@ -31,6 +31,10 @@ enum Command {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Start from the grains and walls of a prepared packing (a checkpoint) instead of
+        /// generating them; the scenario's phases then run on it.
+        #[arg(long)]
+        from: Option<PathBuf>,
     },
     /// Continue a run from a checkpoint.
     Resume {
@@ -48,6 +52,10 @@ enum Command {
     Info { file: PathBuf },
     /// One two-sphere liquid bridge, exact (Young–Laplace) and by Willett's formula, as JSON.
     Bridge(wetgran::cli::bridge::Args),
+    /// Fit the Mohr–Coulomb envelope q_max = a σ3 + c over triaxial run folders.
+    Envelope(wetgran::cli::envelope::Args),
+    /// Plot q–ε_A and ε_V–ε_A of one or several triaxial run folders (PNG).
+    Plot(wetgran::cli::plot::Args),
 }
 
 fn main() -> ExitCode {
@@ -72,9 +80,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out,
             until_step,
             quiet,
+            from,
         } => {
             let sc = Scenario::load(&scenario)?;
-            let mut r = Runner::new(sc, &out)?;
+            let mut r = match from {
+                Some(ck) => Runner::from_packing(sc, &ck, &out)?,
+                None => Runner::new(sc, &out)?,
+            };
             let o = r.run(&RunOptions {
                 until_step,
                 progress: !quiet,
@@ -120,6 +132,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("{}", serde_json::to_string_pretty(&h)?);
         }
         Command::Bridge(args) => wetgran::cli::bridge::run(&args)?,
+        Command::Envelope(args) => wetgran::cli::envelope::run(&args)?,
+        Command::Plot(args) => wetgran::cli::plot::run(&args)?,
     }
     Ok(())
 }

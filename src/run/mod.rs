@@ -98,6 +98,37 @@ impl Runner {
         Self::with_world(scenario, ck.world, out)
     }
 
+    /// A new run of `scenario` that starts from the grains and walls of a prepared packing
+    /// (e.g. the `phase_*_compact.wgc` of a compaction run): positions, velocities, wall
+    /// positions and warm-start impulses come from the checkpoint; clock, phases, contact law,
+    /// gravity and random streams start afresh from the scenario. With rigid grains and no
+    /// cohesion the problem is scale-free in stress, so one packing serves every σ3.
+    pub fn from_packing(scenario: Scenario, ckpt: &Path, out: &Path) -> Result<Runner, RunError> {
+        let ck = checkpoint::load(ckpt)?;
+        let mut world = crate::scenario::build_world(&scenario).map_err(|e| RunError::Io {
+            path: scenario.name.clone(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        let names = |w: &World| w.walls.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
+        if names(&world) != names(&ck.world) {
+            return Err(RunError::Io {
+                path: ckpt.display().to_string(),
+                source: std::io::Error::other(format!(
+                    "the packing's walls {:?} differ from the scenario's {:?}",
+                    names(&ck.world),
+                    names(&world)
+                )),
+            });
+        }
+        world.particles = ck.world.particles;
+        world.contacts = ck.world.contacts;
+        for (w, old) in world.walls.iter_mut().zip(ck.world.walls) {
+            w.offset = old.offset;
+            w.normal = old.normal;
+        }
+        Self::with_world(scenario, world, out)
+    }
+
     fn with_world(scenario: Scenario, world: World, out: &Path) -> Result<Runner, RunError> {
         std::fs::create_dir_all(out.join("checkpoints")).map_err(io_err(out))?;
         let scenario_toml = scenario.resolved_toml();
@@ -184,6 +215,11 @@ impl Runner {
             o.extents[2],
             o.volume,
             o.solid_fraction
+        );
+        let _ = write!(
+            row,
+            ",{},{},{},{},{},{},{}",
+            o.eps_a, o.eps_v, o.sigma1, o.sigma3, o.q, o.coordination, o.non_rattlers
         );
         for (w, st) in o.wall_stress.iter().enumerate() {
             let _ = write!(row, ",{},{}", self.world.walls[w].offset, st);
@@ -332,6 +368,7 @@ impl Runner {
             },
             "phases": self.phase_log.iter().map(|(n, s, e)| serde_json::json!({"name": n, "start_step": s, "end_step": e})).collect::<Vec<_>>(),
             "walls": self.wall_names,
+            "triaxial": self.triaxial_summary(),
         });
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("json");
@@ -340,9 +377,70 @@ impl Runner {
     }
 }
 
+impl Runner {
+    /// q_max from the rows of `series.csv` (so a resumed run reports the same as an
+    /// uninterrupted one): rows of the shear phase with ε_A in the window. Its standard error
+    /// comes from 10 consecutive block means, since neighbouring rows are correlated.
+    fn triaxial_summary(&self) -> serde_json::Value {
+        let Some(t) = &self.scenario.triaxial else {
+            return serde_json::Value::Null;
+        };
+        let shear = self.params.phases.iter().position(|p| p.name == t.shear_phase);
+        let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == n);
+        let (Some(cp), Some(ce), Some(cq)) = (col("phase"), col("eps_a"), col("q")) else {
+            return serde_json::Value::Null;
+        };
+        let mut q = Vec::new();
+        for l in lines {
+            let f: Vec<&str> = l.split(',').collect();
+            let num = |c: usize| f.get(c).and_then(|x| x.parse::<f64>().ok());
+            if num(cp).map(|p| p as usize) == shear {
+                if let (Some(e), Some(v)) = (num(ce), num(cq)) {
+                    if e >= t.window[0] && e <= t.window[1] && v.is_finite() {
+                        q.push(v);
+                    }
+                }
+            }
+        }
+        let (mean, se) = block_mean(&q, 10);
+        serde_json::json!({
+            "sigma3": t.sigma3,
+            "q_max": mean,
+            "q_max_stderr": se,
+            "stderr_method": "standard error of 10 consecutive block means",
+            "window": t.window,
+            "samples": q.len(),
+            "liquid_content": t.liquid_content,
+            "shear_phase": t.shear_phase,
+        })
+    }
+}
+
+/// Mean and its standard error from `blocks` consecutive block means (None without data;
+/// the error is None with fewer samples than blocks).
+pub fn block_mean(x: &[f64], blocks: usize) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    if x.len() < blocks || blocks < 2 {
+        return (Some(mean), None);
+    }
+    let size = x.len() / blocks;
+    let means: Vec<f64> = (0..blocks)
+        .map(|b| x[b * size..(b + 1) * size].iter().sum::<f64>() / size as f64)
+        .collect();
+    let m = means.iter().sum::<f64>() / blocks as f64;
+    let var = means.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (blocks - 1) as f64;
+    (Some(mean), Some((var / blocks as f64).sqrt()))
+}
+
 fn series_header(walls: &[String]) -> String {
     let mut h = String::from(
-        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction",
+        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers",
     );
     for w in walls {
         let _ = write!(h, ",{w}_pos,{w}_stress");

@@ -27,6 +27,28 @@ pub struct Scenario {
     pub phases: Vec<PhaseSpec>,
     #[serde(default)]
     pub output: OutputSpec,
+    /// Triaxial measurement (q_max over an axial-strain window of the shear phase).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub triaxial: Option<TriaxialSpec>,
+}
+
+/// The triaxial test read-out (paper §2.4, Fig. 8): q_max is the mean of q = σ1 − σ3 over
+/// `window` (axial strain ε_A) in the phase named `shear_phase`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TriaxialSpec {
+    pub shear_phase: String,
+    /// The confining stress applied to the side walls (reported with q_max).
+    pub sigma3: f64,
+    #[serde(default = "default_window")]
+    pub window: [f64; 2],
+    /// Liquid content W_c of the run (0 = dry), reported with q_max.
+    #[serde(default)]
+    pub liquid_content: f64,
+}
+
+fn default_window() -> [f64; 2] {
+    [0.015, 0.035]
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -202,6 +224,9 @@ pub struct StopSpec {
     /// Largest wall speed below this.
     #[serde(default)]
     pub wall_speed: Option<f64>,
+    /// Axial strain ε_A = |L_z − L_z0|/L_z0 since the phase started at least this.
+    #[serde(default)]
+    pub axial_strain: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -71,7 +71,9 @@ pub fn end_step(world: &mut World, params: &Params) {
     let stop = &spec.stop;
     let steps_in = world.clock.step - world.phase.start_step;
     let mut done = steps_in >= stop.max_steps;
-    let any = stop.kinetic_energy_per_grain.is_some() || stop.wall_speed.is_some();
+    let any = stop.kinetic_energy_per_grain.is_some()
+        || stop.wall_speed.is_some()
+        || stop.axial_strain.is_some();
     if !done && any && steps_in >= stop.min_steps {
         let mut all = true;
         if let Some(e) = stop.kinetic_energy_per_grain {
@@ -80,6 +82,11 @@ pub fn end_step(world: &mut World, params: &Params) {
         }
         if let Some(v) = stop.wall_speed {
             all &= world.walls.iter().all(|w| w.velocity.abs() < v);
+        }
+        if let Some(e) = stop.axial_strain {
+            let lz0 = world.phase.extents_at_start[2];
+            let lz = box_extents(world)[2].unwrap_or(lz0);
+            all &= lz0 > 0.0 && (lz - lz0).abs() / lz0 >= e;
         }
         done = all;
     }
