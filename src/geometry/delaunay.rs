@@ -1,1 +1,0 @@
-//! Deterministic 3D Delaunay tetrahedralization (in progress).

@@ -1,0 +1,371 @@
+//! Bowyer–Watson insertion with an infinite vertex, on Shewchuk's exact predicates.
+//!
+//! Conventions (robust's sign convention throughout):
+//! * a finite tet `(a, b, c, d)` is stored positively oriented: `orient3d(a, b, c, d) > 0`;
+//! * `nb[t][k]` is the tet across the face opposite `v[t][k]`;
+//! * the hull is closed by "infinite" tets holding [`INF`]; an infinite tet is positive when
+//!   putting any point strictly outside its finite (hull) face into the `INF` slot gives
+//!   `orient3d > 0`, so replacing a vertex by an inserted point keeps every tet positive.
+//!
+//! Conflict rule: a finite tet conflicts with `q` when `q` is inside its circumsphere, decided by
+//! `insphere` and, on an exact tie (cospherical points), by symbolic perturbation (see
+//! [`Kernel::in_sphere_sos`]); the triangulation of cospherical sets therefore depends on the
+//! point indices only, not on the insertion order. An infinite tet conflicts when `q` is strictly
+//! outside its hull face, or exactly in the hull face's plane and inside that face's circumcircle,
+//! which is the same as inside the circumsphere of the finite tet behind it (same perturbed test).
+//! That second clause is what keeps coplanar hull faces from producing zero-volume tets.
+
+use super::DelaunayError;
+use robust::{insphere, orient3d, Coord3D};
+
+/// The infinite vertex.
+pub const INF: u32 = u32::MAX;
+/// Marks a slot of the tet pool that is on the free list.
+const DEAD: u32 = u32::MAX - 1;
+
+#[inline(always)]
+fn c3(p: [f64; 3]) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+pub struct Kernel<'a> {
+    pts: &'a [[f64; 3]],
+    pub v: Vec<[u32; 4]>,
+    pub nb: Vec<[u32; 4]>,
+    /// Per tet: `epoch` = in the current cavity, `epoch + 1` = tested, not in conflict.
+    mark: Vec<u32>,
+    epoch: u32,
+    free: Vec<u32>,
+    hint: u32,
+    rng: u32,
+    // Scratch buffers reused by every insertion.
+    stack: Vec<u32>,
+    cavity: Vec<u32>,
+    boundary: Vec<(u32, u8)>,
+    links: Vec<(u64, u32, u8)>,
+    new_tets: Vec<u32>,
+}
+
+impl<'a> Kernel<'a> {
+    /// Starts from the tetrahedron `first` (any orientation, non-coplanar) and its four infinite
+    /// neighbours.
+    pub fn new(pts: &'a [[f64; 3]], mut first: [u32; 4]) -> Self {
+        let cap = 7 * pts.len() + 16;
+        let mut k = Kernel {
+            pts,
+            v: Vec::with_capacity(cap),
+            nb: Vec::with_capacity(cap),
+            mark: Vec::with_capacity(cap),
+            epoch: 0,
+            free: Vec::new(),
+            hint: 0,
+            rng: 0x2545_F491,
+            stack: Vec::new(),
+            cavity: Vec::new(),
+            boundary: Vec::new(),
+            links: Vec::new(),
+            new_tets: Vec::new(),
+        };
+        if k.orient(first) < 0.0 {
+            first.swap(2, 3);
+        }
+        k.v.push(first);
+        k.nb.push([1, 2, 3, 4]);
+        for kk in 0..4 {
+            let mut w = first;
+            w[kk] = INF;
+            // Swapping two finite vertices turns "INF on the inner side" into "on the outer side".
+            w.swap((kk + 1) % 4, (kk + 2) % 4);
+            let mut n = [0u32; 4];
+            for s in 0..4 {
+                if w[s] == INF {
+                    n[s] = 0;
+                } else {
+                    let j = first.iter().position(|&x| x == w[s]).unwrap_or(0);
+                    n[s] = 1 + j as u32;
+                }
+            }
+            k.v.push(w);
+            k.nb.push(n);
+        }
+        k.mark.resize(5, 0);
+        k
+    }
+
+    #[inline(always)]
+    fn p(&self, i: u32) -> Coord3D<f64> {
+        c3(self.pts[i as usize])
+    }
+
+    #[inline(always)]
+    fn orient(&self, t: [u32; 4]) -> f64 {
+        orient3d(self.p(t[0]), self.p(t[1]), self.p(t[2]), self.p(t[3]))
+    }
+
+    /// `orient3d` of tet `t` with slot `k` replaced by the point `q`.
+    #[inline(always)]
+    fn orient_with(&self, t: [u32; 4], k: usize, q: [f64; 3]) -> f64 {
+        let mut c = [
+            self.pt_or_q(t[0], q),
+            self.pt_or_q(t[1], q),
+            self.pt_or_q(t[2], q),
+            self.pt_or_q(t[3], q),
+        ];
+        c[k] = q;
+        orient3d(c3(c[0]), c3(c[1]), c3(c[2]), c3(c[3]))
+    }
+
+    #[inline(always)]
+    fn pt_or_q(&self, i: u32, q: [f64; 3]) -> [f64; 3] {
+        if i >= DEAD {
+            q
+        } else {
+            self.pts[i as usize]
+        }
+    }
+
+    #[inline(always)]
+    fn inf_slot(t: &[u32; 4]) -> Option<usize> {
+        t.iter().position(|&x| x == INF)
+    }
+
+    #[inline(always)]
+    fn next_rand(&mut self) -> u32 {
+        // xorshift32: only decides which face a walk tests first (breaks walk cycles on
+        // degenerate inputs); fixed seed, so the walk is reproducible.
+        let mut x = self.rng;
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        self.rng = x;
+        x
+    }
+
+    /// Whether point `qi` is inside the circumsphere of the positive finite tet `t`, with exact
+    /// ties broken by Simulation of Simplicity on the lifted coordinate.
+    ///
+    /// Lift each point to w = |p|² + δ_p with infinitesimal δ, larger for lower point index.
+    /// `q` is inside when the affine interpolant of the tet's lifted values exceeds w_q at q:
+    /// s = Σ_i λ_i δ_i − δ_q, with λ_i the barycentric coordinates of q in the tet. The sign of s
+    /// is the sign of its dominant nonzero term: −1 if q has the largest δ; otherwise sign(λ_i) =
+    /// sign(orient3d(tet with slot i replaced by q)) for the dominant vertex i, skipping vertices
+    /// with λ_i = 0. This is a consistent perturbation (a regular triangulation with infinitesimal
+    /// weights), so the result is a valid Delaunay triangulation without flat cells; lower
+    /// index first reproduces TetGen's cell counts on lattices.
+    fn in_sphere_sos(&self, t: [u32; 4], qi: u32) -> bool {
+        let q = self.pts[qi as usize];
+        let s = insphere(
+            self.p(t[0]),
+            self.p(t[1]),
+            self.p(t[2]),
+            self.p(t[3]),
+            c3(q),
+        );
+        if s != 0.0 {
+            return s > 0.0;
+        }
+        let mut slots = [0usize, 1, 2, 3];
+        slots.sort_unstable_by_key(|&i| t[i]);
+        for &i in &slots {
+            if qi < t[i] {
+                return false;
+            }
+            let o = self.orient_with(t, i, q);
+            if o != 0.0 {
+                return o > 0.0;
+            }
+        }
+        false
+    }
+
+    fn conflicts(&self, t: u32, qi: u32) -> bool {
+        let q = self.pts[qi as usize];
+        let v = self.v[t as usize];
+        match Self::inf_slot(&v) {
+            None => self.in_sphere_sos(v, qi),
+            Some(s) => {
+                let o = self.orient_with(v, s, q);
+                if o > 0.0 {
+                    true
+                } else if o < 0.0 {
+                    false
+                } else {
+                    let f = self.nb[t as usize][s];
+                    self.in_sphere_sos(self.v[f as usize], qi)
+                }
+            }
+        }
+    }
+
+    /// A tet in conflict with `q`: the finite tet containing it, or an infinite tet whose hull
+    /// face sees it strictly.
+    fn locate(&mut self, qi: u32) -> u32 {
+        let q = self.pts[qi as usize];
+        let mut t = self.hint;
+        if let Some(s) = Self::inf_slot(&self.v[t as usize]) {
+            t = self.nb[t as usize][s];
+        }
+        // A visibility walk with a random first face terminates with probability 1; the cap only
+        // guards against a bug, falling back to a linear scan.
+        let max_steps = 4 * self.v.len() + 64;
+        for _ in 0..max_steps {
+            let v = self.v[t as usize];
+            let start = (self.next_rand() & 3) as usize;
+            let mut next = None;
+            for i in 0..4 {
+                let k = (start + i) & 3;
+                if self.orient_with(v, k, q) < 0.0 {
+                    next = Some(self.nb[t as usize][k]);
+                    break;
+                }
+            }
+            match next {
+                None => return t,
+                Some(u) => {
+                    t = u;
+                    if self.v[t as usize].contains(&INF) {
+                        return t;
+                    }
+                }
+            }
+        }
+        (0..self.v.len() as u32)
+            .find(|&t| self.v[t as usize][0] != DEAD && self.conflicts(t, qi))
+            .unwrap_or(self.hint)
+    }
+
+    fn alloc(&mut self) -> u32 {
+        if let Some(t) = self.free.pop() {
+            t
+        } else {
+            self.v.push([DEAD; 4]);
+            self.nb.push([DEAD; 4]);
+            self.mark.push(0);
+            (self.v.len() - 1) as u32
+        }
+    }
+
+    /// Inserts point `pi` (not a duplicate of an inserted point).
+    pub fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
+        let t0 = self.locate(pi);
+        if !self.conflicts(t0, pi) {
+            return Err(DelaunayError::Internal(format!(
+                "point {pi}: located tet {t0} is not in conflict"
+            )));
+        }
+        self.epoch = self.epoch.wrapping_add(2);
+        if self.epoch < 2 {
+            // Wrapped around: clear stale marks so old values cannot alias the new epoch.
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.epoch = 2;
+        }
+        let ein = self.epoch;
+        let eout = ein + 1;
+        self.stack.clear();
+        self.cavity.clear();
+        self.boundary.clear();
+        self.mark[t0 as usize] = ein;
+        self.stack.push(t0);
+        while let Some(t) = self.stack.pop() {
+            self.cavity.push(t);
+            for k in 0..4u8 {
+                let u = self.nb[t as usize][k as usize];
+                let m = self.mark[u as usize];
+                if m == ein {
+                    continue;
+                }
+                if m != eout && self.conflicts(u, pi) {
+                    self.mark[u as usize] = ein;
+                    self.stack.push(u);
+                } else {
+                    self.mark[u as usize] = eout;
+                    self.boundary.push((t, k));
+                }
+            }
+        }
+
+        // One new tet per boundary face: the cavity tet with the face's opposite vertex replaced
+        // by q (same side of the face, so the orientation stays positive).
+        self.new_tets.clear();
+        self.links.clear();
+        for bi in 0..self.boundary.len() {
+            let (t, k) = self.boundary[bi];
+            let k = k as usize;
+            let nt = self.alloc();
+            let mut w = self.v[t as usize];
+            w[k] = pi;
+            let outer = self.nb[t as usize][k];
+            self.v[nt as usize] = w;
+            let mut n = [DEAD; 4];
+            n[k] = outer;
+            self.nb[nt as usize] = n;
+            self.mark[nt as usize] = 0;
+            if let Some(j) = self.nb[outer as usize].iter().position(|&x| x == t) {
+                self.nb[outer as usize][j] = nt;
+            }
+            for j in 0..4 {
+                if j != k {
+                    // Face opposite slot j contains q and the two vertices at the other slots.
+                    let mut e = [0u32; 2];
+                    let mut m = 0;
+                    for (s, &ws) in w.iter().enumerate() {
+                        if s != j && s != k {
+                            e[m] = ws;
+                            m += 1;
+                        }
+                    }
+                    let (a, b) = if e[0] < e[1] {
+                        (e[0], e[1])
+                    } else {
+                        (e[1], e[0])
+                    };
+                    self.links
+                        .push(((u64::from(a) << 32) | u64::from(b), nt, j as u8));
+                }
+            }
+            self.new_tets.push(nt);
+        }
+        self.links.sort_unstable();
+        if self.links.len() % 2 != 0 {
+            return Err(DelaunayError::Internal(format!(
+                "point {pi}: cavity boundary is not closed"
+            )));
+        }
+        for pair in self.links.chunks_exact(2) {
+            let (ka, ta, ja) = pair[0];
+            let (kb, tb, jb) = pair[1];
+            if ka != kb {
+                return Err(DelaunayError::Internal(format!(
+                    "point {pi}: cavity boundary edge without partner"
+                )));
+            }
+            self.nb[ta as usize][ja as usize] = tb;
+            self.nb[tb as usize][jb as usize] = ta;
+        }
+        for ci in 0..self.cavity.len() {
+            let t = self.cavity[ci];
+            self.v[t as usize] = [DEAD; 4];
+            self.free.push(t);
+        }
+        self.hint = self
+            .new_tets
+            .iter()
+            .rev()
+            .copied()
+            .find(|&t| !self.v[t as usize].contains(&INF))
+            .unwrap_or(self.new_tets[self.new_tets.len() - 1]);
+        Ok(())
+    }
+
+    /// Live finite tets and their (kernel-numbered) neighbours.
+    pub fn finite_tets(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..self.v.len() as u32).filter(move |&t| {
+            let v = &self.v[t as usize];
+            v[0] != DEAD && !v.contains(&INF)
+        })
+    }
+}

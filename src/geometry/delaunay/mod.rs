@@ -1,0 +1,244 @@
+//! Deterministic 3D Delaunay tetrahedralization of grain centres.
+//!
+//! Bowyer–Watson on Shewchuk's exact predicates (`robust`), BRIO + Hilbert insertion order and a
+//! visibility walk (RUST_NOTES.md §1). After the build the cells are renumbered canonically (sorted
+//! by their sorted vertex tuple) and faces and edges are numbered by their sorted vertex tuples,
+//! so every id is a pure function of the input points and their order: replayable and stable.
+//!
+//! Degenerate inputs (lattices, cospherical and coplanar sets, coplanar hull faces) produce a
+//! valid Delaunay triangulation with no zero-volume cell; which of the equally valid
+//! triangulations of a cospherical set is returned depends only on the input order.
+//!
+//! ```
+//! use wetgran::geometry::delaunay::Triangulation;
+//! let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+//! let t = Triangulation::build(&pts).unwrap();
+//! assert_eq!(t.num_cells(), 1);
+//! ```
+
+mod kernel;
+pub mod sort;
+mod topology;
+
+use serde::{Deserialize, Serialize};
+
+/// "No element": a hull face has no cell on its outer side.
+pub const NONE: u32 = u32::MAX;
+
+/// Why a point set could not be triangulated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DelaunayError {
+    #[error("need at least 4 points for a tetrahedralization, got {0}")]
+    TooFewPoints(usize),
+    #[error("too many points ({0}); ids are u32")]
+    TooManyPoints(usize),
+    #[error("point {index} has a non-finite coordinate {coord:?}")]
+    NonFinite { index: u32, coord: [f64; 3] },
+    #[error("points {first} and {second} coincide at {coord:?}")]
+    Duplicate {
+        first: u32,
+        second: u32,
+        coord: [f64; 3],
+    },
+    #[error("all points are collinear: no tetrahedron can be formed")]
+    Collinear,
+    #[error("all points are coplanar: no tetrahedron can be formed")]
+    Coplanar,
+    /// A consistency check failed; this is a bug, reported instead of a panic.
+    #[error("internal error in the Delaunay kernel: {0}")]
+    Internal(String),
+}
+
+/// Topology of a Delaunay tetrahedralization: cells, faces, edges and their adjacency.
+///
+/// All ids are `u32`; [`NONE`] stands for "outside the hull". Cells are positively oriented in
+/// `robust`'s convention (`orient3d(v0, v1, v2, v3) > 0`, i.e. v3 below the plane of v0, v1, v2
+/// seen counter-clockwise): the stored tuple is the sorted vertex tuple, with the last two
+/// entries swapped when needed for that orientation.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Triangulation {
+    /// Number of input points (vertices), including any not used by a cell (none for a DT).
+    pub num_vertices: u32,
+    /// Vertices of each cell.
+    pub cells: Vec<[u32; 4]>,
+    /// `cell_neighbors[c][k]`: the cell across the face opposite `cells[c][k]`, or [`NONE`].
+    pub cell_neighbors: Vec<[u32; 4]>,
+    /// `cell_faces[c][k]`: id of the face opposite `cells[c][k]`.
+    pub cell_faces: Vec<[u32; 4]>,
+    /// `cell_edges[c][e]`: id of local edge `e` of cell `c`, local edges in [`LOCAL_EDGES`] order.
+    pub cell_edges: Vec<[u32; 6]>,
+    /// Sorted vertex triple of each face; faces are sorted by it.
+    pub faces: Vec<[u32; 3]>,
+    /// The two cells of a face, `[lower id, higher id]`; a hull face has `[c, NONE]`.
+    pub face_cells: Vec<[u32; 2]>,
+    /// Sorted vertex pair of each edge; edges are sorted by it.
+    pub edges: Vec<[u32; 2]>,
+    /// CSR offsets into `edge_ring` (length `edges.len() + 1`).
+    pub edge_ring_offsets: Vec<u32>,
+    /// Cells around each edge in rotation order (right-handed about `edges[e][0] → edges[e][1]`).
+    /// Interior edges: a closed ring starting at the lowest cell id. Hull edges: an open chain
+    /// from one hull face to the other.
+    pub edge_ring: Vec<u32>,
+    /// Whether the edge lies on the convex hull.
+    pub edge_on_hull: Vec<bool>,
+    /// CSR offsets into `vertex_cell_list` (length `num_vertices + 1`).
+    pub vertex_cell_offsets: Vec<u32>,
+    /// Cells incident to each vertex, in increasing id order.
+    pub vertex_cell_list: Vec<u32>,
+    /// Whether the vertex lies on the convex hull.
+    pub vertex_on_hull: Vec<bool>,
+}
+
+/// Local edges of a cell as pairs of local vertex slots.
+pub const LOCAL_EDGES: [[usize; 2]; 6] = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]];
+
+impl Triangulation {
+    /// Delaunay tetrahedralization of `pts` (grain centres).
+    ///
+    /// Errors: fewer than 4 points, non-finite coordinates, duplicate points, all points collinear
+    /// or coplanar. Deterministic: the same input (values and order) gives the same result.
+    pub fn build(pts: &[[f64; 3]]) -> Result<Self, DelaunayError> {
+        let n = pts.len();
+        if n < 4 {
+            return Err(DelaunayError::TooFewPoints(n));
+        }
+        if n >= (u32::MAX - 2) as usize {
+            return Err(DelaunayError::TooManyPoints(n));
+        }
+        for (i, p) in pts.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(DelaunayError::NonFinite {
+                    index: i as u32,
+                    coord: *p,
+                });
+            }
+        }
+        check_duplicates(pts)?;
+        let order = sort::insertion_order(pts);
+        let first = initial_tet(pts, &order)?;
+        let mut k = kernel::Kernel::new(pts, first);
+        for &i in &order {
+            if !first.contains(&i) {
+                k.insert(i)?;
+            }
+        }
+        topology::assemble(pts, &k)
+    }
+
+    pub fn num_cells(&self) -> usize {
+        self.cells.len()
+    }
+    pub fn num_faces(&self) -> usize {
+        self.faces.len()
+    }
+    pub fn num_edges(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Cells around edge `e` in rotation order.
+    pub fn edge_cells(&self, e: u32) -> &[u32] {
+        let a = self.edge_ring_offsets[e as usize] as usize;
+        let b = self.edge_ring_offsets[e as usize + 1] as usize;
+        &self.edge_ring[a..b]
+    }
+
+    /// Cells incident to vertex `v`, increasing ids.
+    pub fn vertex_cells(&self, v: u32) -> &[u32] {
+        let a = self.vertex_cell_offsets[v as usize] as usize;
+        let b = self.vertex_cell_offsets[v as usize + 1] as usize;
+        &self.vertex_cell_list[a..b]
+    }
+
+    /// Id of the edge with endpoints `a`, `b` (any order), by binary search.
+    pub fn find_edge(&self, a: u32, b: u32) -> Option<u32> {
+        let key = if a < b { [a, b] } else { [b, a] };
+        self.edges.binary_search(&key).ok().map(|i| i as u32)
+    }
+
+    /// Id of the face with vertices `a`, `b`, `c` (any order), by binary search.
+    pub fn find_face(&self, a: u32, b: u32, c: u32) -> Option<u32> {
+        let mut key = [a, b, c];
+        key.sort_unstable();
+        self.faces.binary_search(&key).ok().map(|i| i as u32)
+    }
+
+    /// Whether face `f` lies on the convex hull.
+    pub fn face_on_hull(&self, f: u32) -> bool {
+        self.face_cells[f as usize][1] == NONE
+    }
+
+    /// Count of cells whose circumsphere strictly contains the opposite vertex of a neighbour,
+    /// i.e. interior faces violating the local Delaunay property (exact predicate). Zero for a
+    /// Delaunay triangulation of `pts`; grows as the points move away from it.
+    pub fn count_non_delaunay_faces(&self, pts: &[[f64; 3]]) -> usize {
+        (0..self.faces.len() as u32)
+            .filter(|&f| topology::face_violates_delaunay(self, pts, f))
+            .count()
+    }
+}
+
+/// Sort-based duplicate detection: O(n log n), reports the two lowest indices of a coincident
+/// pair. `total_cmp` orders `-0.0` before `0.0`; they are the same point, so compare by `==`
+/// after sorting with a key that maps `-0.0` to `0.0`.
+fn check_duplicates(pts: &[[f64; 3]]) -> Result<(), DelaunayError> {
+    let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
+    let key = |i: u32| {
+        let p = pts[i as usize];
+        [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]
+    };
+    idx.sort_unstable_by(|&a, &b| {
+        let (pa, pb) = (key(a), key(b));
+        pa[0]
+            .total_cmp(&pb[0])
+            .then(pa[1].total_cmp(&pb[1]))
+            .then(pa[2].total_cmp(&pb[2]))
+            .then(a.cmp(&b))
+    });
+    for w in idx.windows(2) {
+        if key(w[0]) == key(w[1]) {
+            let (first, second) = (w[0].min(w[1]), w[0].max(w[1]));
+            return Err(DelaunayError::Duplicate {
+                first,
+                second,
+                coord: pts[first as usize],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// First four affinely independent points along the insertion order (exact tests).
+fn initial_tet(pts: &[[f64; 3]], order: &[u32]) -> Result<[u32; 4], DelaunayError> {
+    use robust::{orient2d, orient3d, Coord, Coord3D};
+    let p = |i: u32| pts[i as usize];
+    let a = order[0];
+    let b = order[1];
+    let collinear = |c: u32| {
+        let (pa, pb, pc) = (p(a), p(b), p(c));
+        let o = |x: usize, y: usize| {
+            orient2d(
+                Coord { x: pa[x], y: pa[y] },
+                Coord { x: pb[x], y: pb[y] },
+                Coord { x: pc[x], y: pc[y] },
+            )
+        };
+        o(0, 1) == 0.0 && o(1, 2) == 0.0 && o(2, 0) == 0.0
+    };
+    let c = *order[2..]
+        .iter()
+        .find(|&&c| !collinear(c))
+        .ok_or(DelaunayError::Collinear)?;
+    let c3 = |i: u32| {
+        let q = p(i);
+        Coord3D {
+            x: q[0],
+            y: q[1],
+            z: q[2],
+        }
+    };
+    let d = *order[2..]
+        .iter()
+        .find(|&&d| d != c && orient3d(c3(a), c3(b), c3(c), c3(d)) != 0.0)
+        .ok_or(DelaunayError::Coplanar)?;
+    Ok([a, b, c, d])
+}
