@@ -1,1 +1,494 @@
-//! Pore-body and throat geometry of the Delaunay network (in progress).
+//! Pore-body and throat geometry of the Delaunay network (liquid_model.md §2.2–2.3).
+//!
+//! A [`PoreNetwork`] owns the topology (a [`Triangulation`], saved in the world state and kept
+//! across steps while grains move, as the paper does up to 4–5 % strain) and per-element
+//! geometry arrays that [`PoreNetwork::refresh`] recomputes in place from new positions. The
+//! refresh also counts cells that became inverted and faces that stopped being locally Delaunay,
+//! so the caller can decide when to re-triangulate.
+//!
+//! Stored every refresh (structure of arrays, indexed by cell / face / edge id):
+//! cells: tet volume, grain volume inside (Σ Ω R³/3), pore-body volume, circumcentre,
+//! circumradius, inscribed pore radius, flags; faces: area, throat void area, throat radius,
+//! flags; edges: gap |P_i − P_j| − R_i − R_j. Angles (solid, dihedral, face–edge, throat) are
+//! computed on demand by [`PoreNetwork::cell_detail`] / [`PoreNetwork::face_detail`]: the liquid
+//! model needs them only for the few elements an event touches, and computing all of them every
+//! step would cost about 20 transcendental calls per cell.
+//!
+//! Liquid eligibility (paper §2.3: no liquid within d ≈ 2R of a wall): a vertex is eligible when
+//! its centre is at least `distance` from every wall plane; an edge, face or cell when all its
+//! vertices are.
+
+pub mod formulas;
+
+use crate::geometry::delaunay::{Triangulation, NONE};
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+pub use formulas::{
+    CellDetail, FaceDetail, CELL_CLAMPED, CELL_DEGENERATE, CELL_INVERTED, CELL_OVERLAP,
+    CELL_POKE_THROUGH, FACE_CLAMPED, FACE_POKE_THROUGH,
+};
+
+/// Anything that can serve as a position: `[f64; 3]` or [`Vec3`].
+pub trait Point3 {
+    fn vec3(&self) -> Vec3;
+}
+impl Point3 for [f64; 3] {
+    #[inline(always)]
+    fn vec3(&self) -> Vec3 {
+        Vec3::new(self[0], self[1], self[2])
+    }
+}
+impl Point3 for Vec3 {
+    #[inline(always)]
+    fn vec3(&self) -> Vec3 {
+        *self
+    }
+}
+
+/// Invalid input to the pore geometry.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PoreError {
+    #[error("{what}: got {got} entries for a network of {expected} grains")]
+    Length {
+        what: &'static str,
+        expected: u32,
+        got: usize,
+    },
+    #[error("grain {index}: radius {value} is not a positive finite number")]
+    BadRadius { index: u32, value: f64 },
+    #[error("grain {index}: position {value:?} is not finite")]
+    BadPosition { index: u32, value: [f64; 3] },
+    #[error("wall plane {index}: normal {normal:?} is not a finite nonzero vector")]
+    BadPlane { index: u32, normal: [f64; 3] },
+}
+
+/// A wall plane n·x = c. [`WallPlane::new`] normalizes n so distances come out in length units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WallPlane {
+    pub normal: [f64; 3],
+    pub offset: f64,
+}
+
+impl WallPlane {
+    /// Plane `normal · x = offset`; `normal` need not be unit length (both sides are scaled).
+    pub fn new(normal: [f64; 3], offset: f64) -> Option<Self> {
+        let n = normal.vec3();
+        let len = n.norm();
+        if !(len.is_finite() && len > 0.0 && offset.is_finite()) {
+            return None;
+        }
+        Some(WallPlane {
+            normal: [n.x / len, n.y / len, n.z / len],
+            offset: offset / len,
+        })
+    }
+
+    /// Unsigned distance from `p` to the plane (exact for a unit normal).
+    #[inline]
+    pub fn distance(&self, p: Vec3) -> f64 {
+        (self.normal.vec3().dot(&p) - self.offset).abs()
+    }
+}
+
+/// Wall exclusion for liquid structures (paper §2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WallExclusion {
+    /// Minimum distance of every vertex centre from every wall plane.
+    pub distance: f64,
+}
+
+impl WallExclusion {
+    /// The paper's d ≈ 2R, in units of the grain radius.
+    pub const DEFAULT_RADII: f64 = 2.0;
+
+    /// Default exclusion for grains of radius `radius`: 2R.
+    pub fn for_radius(radius: f64) -> Self {
+        WallExclusion {
+            distance: Self::DEFAULT_RADII * radius,
+        }
+    }
+}
+
+/// Per-cell arrays (indexed by cell id).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellArrays {
+    pub volume: Vec<f64>,
+    pub grain_volume: Vec<f64>,
+    pub pore_volume: Vec<f64>,
+    pub circumcentre: Vec<[f64; 3]>,
+    pub circumradius: Vec<f64>,
+    pub pore_radius: Vec<f64>,
+    /// `CELL_*` bit flags.
+    pub flags: Vec<u8>,
+    pub eligible: Vec<bool>,
+}
+
+/// Per-face arrays (indexed by face id).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaceArrays {
+    pub area: Vec<f64>,
+    pub void_area: Vec<f64>,
+    pub throat_radius: Vec<f64>,
+    /// `FACE_*` bit flags.
+    pub flags: Vec<u8>,
+    pub eligible: Vec<bool>,
+}
+
+/// Per-edge arrays (indexed by edge id).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EdgeArrays {
+    /// Surface gap |P_i − P_j| − R_i − R_j (negative: overlap).
+    pub gap: Vec<f64>,
+    pub eligible: Vec<bool>,
+}
+
+/// Counters of the last refresh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct RefreshReport {
+    /// Cells with orient3d ≤ 0 for the current positions (exact sign near zero).
+    pub inverted_cells: u32,
+    /// Interior faces where a neighbour's far vertex is strictly inside the circumsphere.
+    pub non_delaunay_faces: u32,
+    pub poke_through_cells: u32,
+    pub clamped_cells: u32,
+    pub overlap_cells: u32,
+    pub poke_through_faces: u32,
+}
+
+impl RefreshReport {
+    /// Whether the topology no longer is a valid Delaunay triangulation of the positions.
+    pub fn needs_retriangulation(&self) -> bool {
+        self.inverted_cells > 0 || self.non_delaunay_faces > 0
+    }
+}
+
+/// Topology plus per-element geometry; part of the saved world state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoreNetwork {
+    topo: Triangulation,
+    /// Far vertex of each face seen from `face_cells[f][0]` (the vertex of `face_cells[f][1]` not
+    /// on the face), or [`NONE`] on the hull: the local Delaunay test needs it every refresh.
+    face_far: Vec<u32>,
+    cells: CellArrays,
+    faces: FaceArrays,
+    edges: EdgeArrays,
+    vertex_eligible: Vec<bool>,
+    last: RefreshReport,
+}
+
+impl PoreNetwork {
+    /// Network on `topo` with geometry computed for `pos` / `radius` (every element eligible
+    /// until [`PoreNetwork::update_eligibility`] is called).
+    pub fn new<P: Point3>(
+        topo: Triangulation,
+        pos: &[P],
+        radius: &[f64],
+    ) -> Result<Self, PoreError> {
+        let nv = topo.num_vertices;
+        check_len("positions", nv, pos.len())?;
+        check_len("radii", nv, radius.len())?;
+        for (i, &r) in radius.iter().enumerate() {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(PoreError::BadRadius {
+                    index: i as u32,
+                    value: r,
+                });
+            }
+        }
+        for (i, p) in pos.iter().enumerate() {
+            let v = p.vec3();
+            if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
+                return Err(PoreError::BadPosition {
+                    index: i as u32,
+                    value: [v.x, v.y, v.z],
+                });
+            }
+        }
+        let (nc, nf, ne) = (topo.num_cells(), topo.num_faces(), topo.num_edges());
+        let face_far = (0..nf)
+            .map(|f| {
+                let [_, u] = topo.face_cells[f];
+                if u == NONE {
+                    NONE
+                } else {
+                    let tri = topo.faces[f];
+                    topo.cells[u as usize]
+                        .iter()
+                        .copied()
+                        .find(|v| !tri.contains(v))
+                        .unwrap_or(NONE)
+                }
+            })
+            .collect();
+        let mut net = PoreNetwork {
+            face_far,
+            cells: CellArrays {
+                volume: vec![0.0; nc],
+                grain_volume: vec![0.0; nc],
+                pore_volume: vec![0.0; nc],
+                circumcentre: vec![[0.0; 3]; nc],
+                circumradius: vec![0.0; nc],
+                pore_radius: vec![0.0; nc],
+                flags: vec![0; nc],
+                eligible: vec![true; nc],
+            },
+            faces: FaceArrays {
+                area: vec![0.0; nf],
+                void_area: vec![0.0; nf],
+                throat_radius: vec![0.0; nf],
+                flags: vec![0; nf],
+                eligible: vec![true; nf],
+            },
+            edges: EdgeArrays {
+                gap: vec![0.0; ne],
+                eligible: vec![true; ne],
+            },
+            vertex_eligible: vec![true; nv as usize],
+            topo,
+            last: RefreshReport::default(),
+        };
+        net.refresh(pos, radius)?;
+        Ok(net)
+    }
+
+    /// Triangulates `pos` and builds the network: the usual entry point.
+    pub fn build<P: Point3>(pos: &[P], radius: &[f64]) -> Result<Self, NetworkError> {
+        let pts: Vec<[f64; 3]> = pos
+            .iter()
+            .map(|p| {
+                let v = p.vec3();
+                [v.x, v.y, v.z]
+            })
+            .collect();
+        let topo = Triangulation::build(&pts)?;
+        Ok(Self::new(topo, pos, radius)?)
+    }
+
+    pub fn topology(&self) -> &Triangulation {
+        &self.topo
+    }
+    pub fn cells(&self) -> &CellArrays {
+        &self.cells
+    }
+    pub fn faces(&self) -> &FaceArrays {
+        &self.faces
+    }
+    pub fn edges(&self) -> &EdgeArrays {
+        &self.edges
+    }
+    pub fn vertex_eligible(&self) -> &[bool] {
+        &self.vertex_eligible
+    }
+    /// Counters of the last [`PoreNetwork::refresh`].
+    pub fn last_refresh(&self) -> RefreshReport {
+        self.last
+    }
+
+    /// Recomputes all stored geometry for new positions, keeping the topology. Allocation-free.
+    /// Radii must be positive and finite (checked by [`PoreNetwork::new`]; here only lengths are
+    /// checked, to keep the hot path lean).
+    pub fn refresh<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+    ) -> Result<RefreshReport, PoreError> {
+        let nv = self.topo.num_vertices;
+        check_len("positions", nv, pos.len())?;
+        check_len("radii", nv, radius.len())?;
+        let mut rep = RefreshReport::default();
+        let t = &self.topo;
+        let c = &mut self.cells;
+        for (ci, w) in t.cells.iter().enumerate() {
+            let p = w.map(|v| pos[v as usize].vec3());
+            let r = w.map(|v| radius[v as usize]);
+            let h = formulas::cell_hot(p, r);
+            c.volume[ci] = h.volume;
+            c.grain_volume[ci] = h.grain_volume;
+            c.pore_volume[ci] = h.pore_volume;
+            c.circumcentre[ci] = [h.circumcentre.x, h.circumcentre.y, h.circumcentre.z];
+            c.circumradius[ci] = h.circumradius;
+            c.pore_radius[ci] = h.pore_radius;
+            c.flags[ci] = h.flags;
+            rep.inverted_cells += u32::from(h.flags & CELL_INVERTED != 0);
+            rep.poke_through_cells += u32::from(h.flags & CELL_POKE_THROUGH != 0);
+            rep.clamped_cells += u32::from(h.flags & CELL_CLAMPED != 0);
+            rep.overlap_cells += u32::from(h.flags & CELL_OVERLAP != 0);
+        }
+        let f = &mut self.faces;
+        for (fi, tri) in t.faces.iter().enumerate() {
+            let p = tri.map(|v| pos[v as usize].vec3());
+            let r = tri.map(|v| radius[v as usize]);
+            let h = formulas::face_hot(p, r);
+            f.area[fi] = h.area;
+            f.void_area[fi] = h.void_area;
+            f.throat_radius[fi] = h.throat_radius;
+            f.flags[fi] = h.flags;
+            rep.poke_through_faces += u32::from(h.flags & FACE_POKE_THROUGH != 0);
+            let far = self.face_far[fi];
+            if far != NONE {
+                // Float filter on the stored circumsphere; the exact predicate decides near ties
+                // and for inverted or near-flat cells, whose circumcentre is unreliable.
+                let c0 = t.face_cells[fi][0] as usize;
+                let cc = Vec3::from(c.circumcentre[c0]);
+                let r2 = c.circumradius[c0] * c.circumradius[c0];
+                let d2 = (pos[far as usize].vec3() - cc).norm_squared();
+                let rel = (d2 - r2).abs() / r2;
+                let violated = if rel > 1e-6 && c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() {
+                    d2 < r2
+                } else {
+                    exact_violation(t, pos, c0, far)
+                };
+                rep.non_delaunay_faces += u32::from(violated);
+            }
+        }
+        let e = &mut self.edges;
+        for (ei, &[a, b]) in t.edges.iter().enumerate() {
+            let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
+            e.gap[ei] = d - radius[a as usize] - radius[b as usize];
+        }
+        self.last = rep;
+        Ok(rep)
+    }
+
+    /// Recomputes liquid eligibility for the wall planes: a vertex is eligible when its centre
+    /// is at least `excl.distance` from every plane; an element when all its vertices are.
+    /// Allocation-free.
+    pub fn update_eligibility<P: Point3>(
+        &mut self,
+        pos: &[P],
+        planes: &[WallPlane],
+        excl: WallExclusion,
+    ) -> Result<(), PoreError> {
+        check_len("positions", self.topo.num_vertices, pos.len())?;
+        for (i, pl) in planes.iter().enumerate() {
+            let n = pl.normal.vec3();
+            if !(n.norm() > 0.0 && n.norm().is_finite() && pl.offset.is_finite()) {
+                return Err(PoreError::BadPlane {
+                    index: i as u32,
+                    normal: pl.normal,
+                });
+            }
+        }
+        for (v, el) in self.vertex_eligible.iter_mut().enumerate() {
+            let x = pos[v].vec3();
+            *el = planes.iter().all(|pl| pl.distance(x) >= excl.distance);
+        }
+        let ve = &self.vertex_eligible;
+        for (ci, w) in self.topo.cells.iter().enumerate() {
+            self.cells.eligible[ci] = w.iter().all(|&v| ve[v as usize]);
+        }
+        for (fi, tri) in self.topo.faces.iter().enumerate() {
+            self.faces.eligible[fi] = tri.iter().all(|&v| ve[v as usize]);
+        }
+        for (ei, pair) in self.topo.edges.iter().enumerate() {
+            self.edges.eligible[ei] = pair.iter().all(|&v| ve[v as usize]);
+        }
+        Ok(())
+    }
+
+    /// Whether liquid structures may live in cell `c`: wall-eligible and not degenerate.
+    pub fn cell_liquid_ok(&self, c: u32) -> bool {
+        let c = c as usize;
+        self.cells.eligible[c] && self.cells.flags[c] & CELL_DEGENERATE == 0
+    }
+
+    /// All angles of cell `c` for positions `pos` (on demand; not stored).
+    pub fn cell_detail<P: Point3>(&self, c: u32, pos: &[P], radius: &[f64]) -> CellDetail {
+        let w = self.topo.cells[c as usize];
+        formulas::cell_detail(
+            w.map(|v| pos[v as usize].vec3()),
+            w.map(|v| radius[v as usize]),
+        )
+    }
+
+    /// All angles of face `f` for positions `pos` (on demand; not stored).
+    pub fn face_detail<P: Point3>(&self, f: u32, pos: &[P], radius: &[f64]) -> FaceDetail {
+        let w = self.topo.faces[f as usize];
+        formulas::face_detail(
+            w.map(|v| pos[v as usize].vec3()),
+            w.map(|v| radius[v as usize]),
+        )
+    }
+
+    /// Volume of the convex hull from its boundary faces alone (divergence theorem: signed cones
+    /// from the hull centroid), independent of how the interior is cut into cells.
+    pub fn hull_volume<P: Point3>(&self, pos: &[P]) -> f64 {
+        let t = &self.topo;
+        let hull: Vec<u32> = (0..t.num_faces() as u32)
+            .filter(|&f| t.face_on_hull(f))
+            .collect();
+        let mut centre = Vec3::zeros();
+        let mut m = 0usize;
+        for &f in &hull {
+            for &v in &t.faces[f as usize] {
+                centre += pos[v as usize].vec3();
+                m += 1;
+            }
+        }
+        let centre = centre / m.max(1) as f64;
+        let mut vol = 0.0;
+        for &f in &hull {
+            let c = t.face_cells[f as usize][0] as usize;
+            let k = t.cell_faces[c].iter().position(|&x| x == f).unwrap_or(0);
+            let mut p = t.cells[c].map(|v| pos[v as usize].vec3());
+            // Cone from the centroid: the cell with its inner vertex replaced by the centroid
+            // keeps the cell's orientation (positive = right-handed det < 0).
+            p[k] = centre;
+            let det = (p[1] - p[0]).dot(&(p[2] - p[0]).cross(&(p[3] - p[0])));
+            vol += -det / 6.0;
+        }
+        vol
+    }
+
+    /// Σ of the stored pore-body volumes.
+    pub fn total_pore_volume(&self) -> f64 {
+        self.cells.pore_volume.iter().sum()
+    }
+    /// Σ of the stored tet volumes.
+    pub fn total_cell_volume(&self) -> f64 {
+        self.cells.volume.iter().sum()
+    }
+    /// Σ of the grain volume inside each cell (sectors): the grain volume inside the hull when
+    /// no cell is degenerate.
+    pub fn total_grain_volume(&self) -> f64 {
+        self.cells.grain_volume.iter().sum()
+    }
+}
+
+/// Error of [`PoreNetwork::build`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NetworkError {
+    #[error(transparent)]
+    Delaunay(#[from] crate::geometry::delaunay::DelaunayError),
+    #[error(transparent)]
+    Pore(#[from] PoreError),
+}
+
+fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreError> {
+    if got == expected as usize {
+        Ok(())
+    } else {
+        Err(PoreError::Length {
+            what,
+            expected,
+            got,
+        })
+    }
+}
+
+/// Exact local Delaunay test of cell `c` against vertex `far`, sign-corrected for orientation.
+fn exact_violation<P: Point3>(t: &Triangulation, pos: &[P], c: usize, far: u32) -> bool {
+    let q = |i: u32| {
+        let v = pos[i as usize].vec3();
+        robust::Coord3D {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
+    };
+    let w = t.cells[c];
+    let o = robust::orient3d(q(w[0]), q(w[1]), q(w[2]), q(w[3]));
+    let s = robust::insphere(q(w[0]), q(w[1]), q(w[2]), q(w[3]), q(far));
+    (o > 0.0 && s > 0.0) || (o < 0.0 && s < 0.0)
+}

@@ -46,9 +46,16 @@ pub struct Kernel<'a> {
     stack: Vec<u32>,
     cavity: Vec<u32>,
     boundary: Vec<(u32, u8)>,
-    links: Vec<(u64, u32, u8)>,
+    /// Open-addressing table pairing the new tets across their faces through q, keyed by the
+    /// edge those faces share with the cavity boundary. Only looked up, never iterated, so the
+    /// hash does not influence any result.
+    table: Vec<(u64, u32, u8)>,
+    used: Vec<u32>,
     new_tets: Vec<u32>,
 }
+
+/// Empty slot of the link table (a real key has a < b, so it never equals this).
+const EMPTY: u64 = u64::MAX;
 
 impl<'a> Kernel<'a> {
     /// Starts from the tetrahedron `first` (any orientation, non-coplanar) and its four infinite
@@ -67,7 +74,8 @@ impl<'a> Kernel<'a> {
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            links: Vec::new(),
+            table: vec![(EMPTY, 0, 0); 256],
+            used: Vec::new(),
             new_tets: Vec::new(),
         };
         if k.orient(first) < 0.0 {
@@ -291,7 +299,13 @@ impl<'a> Kernel<'a> {
         // One new tet per boundary face: the cavity tet with the face's opposite vertex replaced
         // by q (same side of the face, so the orientation stays positive).
         self.new_tets.clear();
-        self.links.clear();
+        // Each boundary face contributes 3 edge keys, each shared by exactly 2 faces.
+        let need = (3 * self.boundary.len()).next_power_of_two().max(256);
+        if self.table.len() < need {
+            self.table = vec![(EMPTY, 0, 0); need];
+        }
+        let mask = self.table.len() - 1;
+        let mut paired = 0usize;
         for bi in 0..self.boundary.len() {
             let (t, k) = self.boundary[bi];
             let k = k as usize;
@@ -308,43 +322,54 @@ impl<'a> Kernel<'a> {
                 self.nb[outer as usize][j] = nt;
             }
             for j in 0..4 {
-                if j != k {
-                    // Face opposite slot j contains q and the two vertices at the other slots.
-                    let mut e = [0u32; 2];
-                    let mut m = 0;
-                    for (s, &ws) in w.iter().enumerate() {
-                        if s != j && s != k {
-                            e[m] = ws;
-                            m += 1;
-                        }
+                if j == k {
+                    continue;
+                }
+                // Face opposite slot j contains q and the two vertices at the other slots.
+                let mut e = [0u32; 2];
+                let mut m = 0;
+                for (s, &ws) in w.iter().enumerate() {
+                    if s != j && s != k {
+                        e[m] = ws;
+                        m += 1;
                     }
-                    let (a, b) = if e[0] < e[1] {
-                        (e[0], e[1])
-                    } else {
-                        (e[1], e[0])
-                    };
-                    self.links
-                        .push(((u64::from(a) << 32) | u64::from(b), nt, j as u8));
+                }
+                let (a, b) = if e[0] < e[1] {
+                    (e[0], e[1])
+                } else {
+                    (e[1], e[0])
+                };
+                let key = (u64::from(a) << 32) | u64::from(b);
+                let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+                loop {
+                    let (kk, ot, oj) = self.table[h];
+                    if kk == EMPTY {
+                        self.table[h] = (key, nt, j as u8);
+                        self.used.push(h as u32);
+                        break;
+                    }
+                    if kk == key && ot != DEAD {
+                        self.nb[nt as usize][j] = ot;
+                        self.nb[ot as usize][oj as usize] = nt;
+                        // Keep the key (probe chains stay intact) but mark it consumed.
+                        self.table[h].1 = DEAD;
+                        paired += 1;
+                        break;
+                    }
+                    h = (h + 1) & mask;
                 }
             }
             self.new_tets.push(nt);
         }
-        self.links.sort_unstable();
-        if self.links.len() % 2 != 0 {
+        for &h in &self.used {
+            self.table[h as usize] = (EMPTY, 0, 0);
+        }
+        let links = self.used.len();
+        self.used.clear();
+        if 2 * paired != 3 * self.boundary.len() || links != paired {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: cavity boundary is not closed"
             )));
-        }
-        for pair in self.links.chunks_exact(2) {
-            let (ka, ta, ja) = pair[0];
-            let (kb, tb, jb) = pair[1];
-            if ka != kb {
-                return Err(DelaunayError::Internal(format!(
-                    "point {pi}: cavity boundary edge without partner"
-                )));
-            }
-            self.nb[ta as usize][ja as usize] = tb;
-            self.nb[tb as usize][jb as usize] = ta;
         }
         for ci in 0..self.cavity.len() {
             let t = self.cavity[ci];

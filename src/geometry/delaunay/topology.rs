@@ -4,7 +4,7 @@
 //! set of cells, never on the kernel's internal slot reuse.
 
 use super::kernel::Kernel;
-use super::{DelaunayError, Triangulation, LOCAL_EDGES, NONE};
+use super::{DelaunayError, Triangulation, NONE};
 use robust::{insphere, orient3d, Coord3D};
 
 #[inline(always)]
@@ -43,26 +43,32 @@ fn perm_odd(p: [usize; 4]) -> bool {
     odd
 }
 
+/// Local edge index of the slot pair (i, j), in `LOCAL_EDGES` order (diagonal unused).
+const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [2, 4, 5, 6]];
+
 pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation, DelaunayError> {
     let n = pts.len() as u32;
-    // 1. Canonical cells: sorted tuple as key; stored tuple keeps the positive orientation.
-    let mut keyed: Vec<([u32; 4], u32)> = k
+    // 1. Canonical cells: sorted vertex tuple as key (packed into a u128 so the sort compares
+    //    integers); the stored tuple keeps the positive orientation.
+    let mut keyed: Vec<(u128, u32)> = k
         .finite_tets()
         .map(|t| {
             let mut s = k.v[t as usize];
             let _ = sort4_parity(&mut s);
-            (s, t)
+            let key = (u128::from(s[0]) << 96)
+                | (u128::from(s[1]) << 64)
+                | (u128::from(s[2]) << 32)
+                | u128::from(s[3]);
+            (key, t)
         })
         .collect();
     keyed.sort_unstable();
     let mut map = vec![NONE; k.v.len()];
     let mut cells = Vec::with_capacity(keyed.len());
-    for (c, (s, t)) in keyed.iter().enumerate() {
-        map[*t as usize] = c as u32;
-        let mut w = k.v[*t as usize];
-        let odd = sort4_parity(&mut w);
-        debug_assert_eq!(&w, s);
-        if odd {
+    for (c, &(_, t)) in keyed.iter().enumerate() {
+        map[t as usize] = c as u32;
+        let mut w = k.v[t as usize];
+        if sort4_parity(&mut w) {
             w.swap(2, 3);
         }
         cells.push(w);
@@ -71,16 +77,17 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
 
     // 2. Neighbours, remapped; infinite and dead tets map to NONE.
     let mut cell_neighbors = vec![[NONE; 4]; nc];
-    for (c, (_, t)) in keyed.iter().enumerate() {
-        let kv = k.v[*t as usize];
+    for (c, &(_, t)) in keyed.iter().enumerate() {
+        let kv = k.v[t as usize];
         for j in 0..4 {
             let i = kv
                 .iter()
                 .position(|&x| x == cells[c][j])
                 .ok_or_else(|| DelaunayError::Internal("cell vertex lost in renumbering".into()))?;
-            cell_neighbors[c][j] = map[k.nb[*t as usize][i] as usize];
+            cell_neighbors[c][j] = map[k.nb[t as usize][i] as usize];
         }
     }
+    drop(map);
     for c in 0..nc {
         for j in 0..4 {
             let u = cell_neighbors[c][j];
@@ -92,107 +99,7 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         }
     }
 
-    // 3. Faces, numbered by sorted vertex triple.
-    let mut fl: Vec<([u32; 3], u32, u32)> = Vec::with_capacity(2 * nc + 8);
-    for c in 0..nc {
-        for j in 0..4 {
-            let u = cell_neighbors[c][j];
-            if u == NONE || (c as u32) < u {
-                let mut tri = [0u32; 3];
-                let mut m = 0;
-                for (s, &vs) in cells[c].iter().enumerate() {
-                    if s != j {
-                        tri[m] = vs;
-                        m += 1;
-                    }
-                }
-                tri.sort_unstable();
-                fl.push((tri, c as u32, u));
-            }
-        }
-    }
-    fl.sort_unstable();
-    let mut faces = Vec::with_capacity(fl.len());
-    let mut face_cells = Vec::with_capacity(fl.len());
-    let mut cell_faces = vec![[NONE; 4]; nc];
-    for (f, (tri, c, u)) in fl.iter().enumerate() {
-        faces.push(*tri);
-        face_cells.push([*c, *u]);
-        for &cc in [*c, *u].iter().filter(|&&x| x != NONE) {
-            let slot = cells[cc as usize]
-                .iter()
-                .position(|x| !tri.contains(x))
-                .ok_or_else(|| DelaunayError::Internal("face not in its cell".into()))?;
-            cell_faces[cc as usize][slot] = f as u32;
-        }
-    }
-
-    // 4. Edges, numbered by sorted vertex pair; grouped cells come out in increasing id order.
-    let mut el: Vec<([u32; 2], u32, u8)> = Vec::with_capacity(6 * nc);
-    for (c, w) in cells.iter().enumerate() {
-        for (e, &[i, j]) in LOCAL_EDGES.iter().enumerate() {
-            let (a, b) = (w[i].min(w[j]), w[i].max(w[j]));
-            el.push(([a, b], c as u32, e as u8));
-        }
-    }
-    el.sort_unstable();
-    let mut edges: Vec<[u32; 2]> = Vec::new();
-    let mut cell_edges = vec![[NONE; 6]; nc];
-    let mut group_start: Vec<u32> = Vec::new();
-    for (i, (pair, c, e)) in el.iter().enumerate() {
-        if edges.last() != Some(pair) {
-            edges.push(*pair);
-            group_start.push(i as u32);
-        }
-        cell_edges[*c as usize][*e as usize] = (edges.len() - 1) as u32;
-    }
-    group_start.push(el.len() as u32);
-
-    // 5. Ordered rings around each edge.
-    let mut edge_ring_offsets = Vec::with_capacity(edges.len() + 1);
-    let mut edge_ring = Vec::with_capacity(el.len());
-    let mut edge_on_hull = vec![false; edges.len()];
-    edge_ring_offsets.push(0u32);
-    for (ei, pair) in edges.iter().enumerate() {
-        let g0 = group_start[ei] as usize;
-        let g1 = group_start[ei + 1] as usize;
-        let count = g1 - g0;
-        let start = el[g0].1;
-        // Walk backwards to the start of an open chain (hull edge), if any.
-        let mut first = start;
-        let mut closed = false;
-        for _ in 0..count {
-            let p = step(&cells, &cell_neighbors, first, pair[0], pair[1], false);
-            if p == NONE {
-                break;
-            }
-            if p == start {
-                closed = true;
-                break;
-            }
-            first = p;
-        }
-        let mut c = if closed { start } else { first };
-        let mut len = 0;
-        loop {
-            edge_ring.push(c);
-            len += 1;
-            let nx = step(&cells, &cell_neighbors, c, pair[0], pair[1], true);
-            if nx == NONE || (closed && nx == start) || len > count {
-                break;
-            }
-            c = nx;
-        }
-        if len != count {
-            return Err(DelaunayError::Internal(format!(
-                "edge {pair:?}: ring has {len} cells, {count} expected"
-            )));
-        }
-        edge_on_hull[ei] = !closed;
-        edge_ring_offsets.push(edge_ring.len() as u32);
-    }
-
-    // 6. Cells per vertex (counting sort; cells visited in increasing id order).
+    // 3. Cells per vertex (counting sort; cells visited in increasing id order).
     let mut vertex_cell_offsets = vec![0u32; n as usize + 1];
     for w in &cells {
         for &v in w {
@@ -210,6 +117,132 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
             fill[v as usize] += 1;
         }
     }
+    drop(fill);
+
+    // 4. Faces and edges, enumerated per lowest vertex a in increasing order, then by the
+    //    remaining vertices: this is the sorted-tuple order, obtained with small per-vertex
+    //    sorts instead of one large one.
+    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(2 * nc + 8);
+    let mut face_cells: Vec<[u32; 2]> = Vec::with_capacity(2 * nc + 8);
+    let mut cell_faces = vec![[NONE; 4]; nc];
+    let mut edges: Vec<[u32; 2]> = Vec::with_capacity(nc + n as usize);
+    let mut edge_first_cell: Vec<u32> = Vec::with_capacity(nc + n as usize);
+    let mut edge_count: Vec<u32> = Vec::with_capacity(nc + n as usize);
+    let mut cell_edges = vec![[NONE; 6]; nc];
+    let mut fbuf: Vec<(u64, u32, u8)> = Vec::new();
+    let mut ebuf: Vec<(u32, u32, u8)> = Vec::new();
+    for a in 0..n {
+        fbuf.clear();
+        ebuf.clear();
+        let lo = vertex_cell_offsets[a as usize] as usize;
+        let hi = vertex_cell_offsets[a as usize + 1] as usize;
+        for &c in &vertex_cell_list[lo..hi] {
+            let w = cells[c as usize];
+            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
+            for (ib, &b) in w.iter().enumerate() {
+                if b > a {
+                    ebuf.push((b, c, EDGE_OF_SLOTS[ia][ib]));
+                }
+            }
+            for j in 0..4 {
+                if j == ia {
+                    continue;
+                }
+                let u = cell_neighbors[c as usize][j];
+                if u != NONE && u < c {
+                    continue; // listed from the lower cell
+                }
+                let mut o = [0u32; 2];
+                let mut m = 0;
+                for (s, &x) in w.iter().enumerate() {
+                    if s != j && s != ia {
+                        o[m] = x;
+                        m += 1;
+                    }
+                }
+                if o[0] < a || o[1] < a {
+                    continue; // a is not this face's lowest vertex
+                }
+                let (b, d) = (o[0].min(o[1]), o[0].max(o[1]));
+                fbuf.push(((u64::from(b) << 32) | u64::from(d), c, j as u8));
+            }
+        }
+        fbuf.sort_unstable();
+        for &(key, c, j) in &fbuf {
+            let f = faces.len() as u32;
+            let tri = [a, (key >> 32) as u32, key as u32];
+            let u = cell_neighbors[c as usize][j as usize];
+            faces.push(tri);
+            face_cells.push([c, u]);
+            cell_faces[c as usize][j as usize] = f;
+            if u != NONE {
+                let back = cell_neighbors[u as usize]
+                    .iter()
+                    .position(|&x| x == c)
+                    .ok_or_else(|| DelaunayError::Internal("face without back link".into()))?;
+                cell_faces[u as usize][back] = f;
+            }
+        }
+        ebuf.sort_unstable();
+        for &(b, c, le) in &ebuf {
+            if edges.last() != Some(&[a, b]) {
+                edges.push([a, b]);
+                edge_first_cell.push(c);
+                edge_count.push(0);
+            }
+            let e = edges.len() - 1;
+            edge_count[e] += 1;
+            cell_edges[c as usize][le as usize] = e as u32;
+        }
+    }
+
+    // 5. Ordered rings around each edge: walk forward from the lowest cell; if the walk leaves
+    //    the hull, the edge is on the hull and the chain is completed by walking backward.
+    let mut edge_ring_offsets = Vec::with_capacity(edges.len() + 1);
+    let mut edge_ring = Vec::with_capacity(6 * nc);
+    let mut edge_on_hull = vec![false; edges.len()];
+    let mut back: Vec<u32> = Vec::new();
+    edge_ring_offsets.push(0u32);
+    for (ei, &[a, b]) in edges.iter().enumerate() {
+        let count = edge_count[ei] as usize;
+        let start = edge_first_cell[ei];
+        let base = edge_ring.len();
+        let mut c = start;
+        let mut closed = false;
+        loop {
+            edge_ring.push(c);
+            let nx = step(&cells, &cell_neighbors, c, a, b, true);
+            if nx == start {
+                closed = true;
+                break;
+            }
+            if nx == NONE || edge_ring.len() - base > count {
+                break;
+            }
+            c = nx;
+        }
+        if !closed {
+            back.clear();
+            let mut c = step(&cells, &cell_neighbors, start, a, b, false);
+            while c != NONE && back.len() <= count {
+                back.push(c);
+                c = step(&cells, &cell_neighbors, c, a, b, false);
+            }
+            let fwd: Vec<u32> = edge_ring.drain(base..).collect();
+            edge_ring.extend(back.iter().rev());
+            edge_ring.extend(fwd);
+        }
+        let len = edge_ring.len() - base;
+        if len != count {
+            return Err(DelaunayError::Internal(format!(
+                "edge {:?}: ring has {len} cells, {count} expected",
+                [a, b]
+            )));
+        }
+        edge_on_hull[ei] = !closed;
+        edge_ring_offsets.push(edge_ring.len() as u32);
+    }
+
     let mut vertex_on_hull = vec![false; n as usize];
     for (f, fc) in face_cells.iter().enumerate() {
         if fc[1] == NONE {

@@ -1,0 +1,111 @@
+//! Delaunay build and pore-geometry refresh timings on a realistic packing.
+//!
+//! Run: `cargo bench --bench delaunay` (release profile, one thread). Packing: equal spheres
+//! (R = 1) on an FCC lattice dilated to solid fraction 0.55, each centre jittered uniformly by up
+//! to the clearance so grains never overlap (seeded ChaCha8), input order shuffled.
+
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+use wetgran::geometry::delaunay::Triangulation;
+use wetgran::geometry::pore::PoreNetwork;
+
+fn unif(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// `n` centres of radius-1 spheres at solid fraction `phi` (≤ 0.74), seeded.
+fn packing(n: usize, phi: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let s = libm::cbrt(0.740_480_489_693_061 / phi);
+    let a = 2.0 * 2f64.sqrt() * s; // cubic FCC cell edge: nearest neighbours at 2s
+    let m = libm::ceil(libm::cbrt(n as f64 / 4.0)) as usize;
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let half = (s - 1.0) / 3f64.sqrt();
+    let mut pts = Vec::with_capacity(4 * m * m * m);
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                for b in &basis {
+                    let mut jit = || (2.0 * unif(&mut rng) - 1.0) * half;
+                    pts.push([
+                        (i as f64 + b[0]) * a + jit(),
+                        (j as f64 + b[1]) * a + jit(),
+                        (k as f64 + b[2]) * a + jit(),
+                    ]);
+                }
+            }
+        }
+    }
+    pts.truncate(n);
+    for i in (1..pts.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        pts.swap(i, j);
+    }
+    pts
+}
+
+fn stats(mut t: Vec<f64>) -> (f64, f64, f64) {
+    t.sort_by(f64::total_cmp);
+    (t[0], t[t.len() / 2], t[t.len() - 1])
+}
+
+fn main() {
+    for &(n, reps) in &[(5_000usize, 30usize), (100_000, 5)] {
+        let pts = packing(n, 0.55, 42);
+        let mut times = Vec::new();
+        let mut cells = 0;
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            let t = Triangulation::build(&pts).expect("packing triangulates");
+            times.push(t0.elapsed().as_secs_f64());
+            cells = t.num_cells();
+            std::hint::black_box(&t);
+        }
+        let (lo, med, hi) = stats(times);
+        println!(
+            "delaunay build  n={n:>6}: {cells:>7} cells  min {:.2} ms  median {:.2} ms  max {:.2} ms",
+            lo * 1e3,
+            med * 1e3,
+            hi * 1e3
+        );
+    }
+
+    let pts = packing(5_000, 0.55, 42);
+    let radius = vec![1.0; pts.len()];
+    let tri = Triangulation::build(&pts).expect("packing triangulates");
+    let mut net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    // Small moves, as between two time steps.
+    let moved: Vec<[f64; 3]> = pts
+        .iter()
+        .map(|p| {
+            let mut d = || (2.0 * unif(&mut rng) - 1.0) * 1e-3;
+            [p[0] + d(), p[1] + d(), p[2] + d()]
+        })
+        .collect();
+    let mut times = Vec::new();
+    for r in 0..200 {
+        let p = if r % 2 == 0 { &moved } else { &pts };
+        let t0 = Instant::now();
+        let report = net.refresh(p, &radius);
+        times.push(t0.elapsed().as_secs_f64());
+        let _ = std::hint::black_box(report);
+    }
+    let (lo, med, hi) = stats(times);
+    println!(
+        "pore refresh    n={:>6}: {:>7} cells {:>7} faces {:>7} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms",
+        pts.len(),
+        net.topology().num_cells(),
+        net.topology().num_faces(),
+        net.topology().num_edges(),
+        lo * 1e3,
+        med * 1e3,
+        hi * 1e3
+    );
+}

@@ -1,0 +1,462 @@
+//! Per-element geometry formulas (liquid_model.md §2.2–2.3), as pure functions of positions and
+//! radii. Two families:
+//! * `*_hot`: what `PoreNetwork::refresh` stores every step, arranged to use as few
+//!   transcendental calls as possible (one `atan2` per cell when the four radii are equal, none
+//!   per face when the three radii are equal);
+//! * `*_detail`: every angle of one element, straightforward formulas, for on-demand use and as an
+//!   independent check of the hot path.
+
+use crate::math::{self, Vec3};
+use std::f64::consts::PI;
+
+/// Cell flag: the cell is inverted or flat for the current positions (`orient3d ≤ 0`).
+pub const CELL_INVERTED: u8 = 1;
+/// Cell flag: a grain reaches through the face opposite to it (its distance to that triangle is
+/// below its radius), so the sector formula over-counts the grain volume in the cell.
+pub const CELL_POKE_THROUGH: u8 = 2;
+/// Cell flag: tet volume minus sectors was negative and the pore volume was clamped to 0.
+pub const CELL_CLAMPED: u8 = 4;
+/// Cell flag: two grains of the cell overlap (their lens is counted twice by the sectors).
+pub const CELL_OVERLAP: u8 = 8;
+/// Flags after which the cell's pore-body numbers are not trusted: no liquid events in it.
+pub const CELL_DEGENERATE: u8 = CELL_INVERTED | CELL_POKE_THROUGH | CELL_CLAMPED;
+
+/// Face flag: a grain's circle crosses the opposite side of the throat triangle.
+pub const FACE_POKE_THROUGH: u8 = 1;
+/// Face flag: the throat void area was negative and clamped to 0.
+pub const FACE_CLAMPED: u8 = 2;
+
+/// Hot per-cell numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellHot {
+    /// |V_tet|.
+    pub volume: f64,
+    /// Σ_v Ω_v R_v³/3: grain volume inside the cell by the sector formula.
+    pub grain_volume: f64,
+    /// max(V_tet − grain_volume, 0).
+    pub pore_volume: f64,
+    pub circumcentre: Vec3,
+    pub circumradius: f64,
+    /// Clearance at the circumcentre, min_v(|C − P_v| − R_v): the inscribed pore radius for equal
+    /// radii (R_circ − R), a lower bound on it otherwise.
+    pub pore_radius: f64,
+    pub flags: u8,
+}
+
+/// Hot per-face numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceHot {
+    pub area: f64,
+    /// max(A_tri − Σ_v α_v R_v²/2, 0).
+    pub void_area: f64,
+    /// Radius of the circle in the face plane tangent to the three grain circles (equal radii:
+    /// r_cc − R).
+    pub throat_radius: f64,
+    pub flags: u8,
+}
+
+/// Distance from `p` to the closed triangle (a, b, c) (Ericson, Real-Time Collision Detection
+/// §5.1.5, region tests on barycentric coordinates).
+pub fn point_triangle_distance(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f64 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(&ap);
+    let d2 = ac.dot(&ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.norm();
+    }
+    let bp = p - b;
+    let d3 = ab.dot(&bp);
+    let d4 = ac.dot(&bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.norm();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (p - (a + ab * v)).norm();
+    }
+    let cp = p - c;
+    let d5 = ab.dot(&cp);
+    let d6 = ac.dot(&cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.norm();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (p - (a + ac * w)).norm();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).norm();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    (p - (a + ab * v + ac * w)).norm()
+}
+
+/// Distance from `p` to the segment [a, b].
+pub fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
+    let ab = b - a;
+    let l2 = ab.dot(&ab);
+    let t = if l2 > 0.0 {
+        ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).norm()
+}
+
+/// Circumcentre of the tet (a, b, c, d) and 6 × its signed volume in the right-handed sense,
+/// (b−a)·((c−a)×(d−a)). A flat tet gives a non-finite centre.
+#[inline]
+pub fn circumcentre(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> (Vec3, f64) {
+    let x = b - a;
+    let y = c - a;
+    let z = d - a;
+    let yz = y.cross(&z);
+    let zx = z.cross(&x);
+    let xy = x.cross(&y);
+    let det = x.dot(&yz);
+    let num = yz * x.norm_squared() + zx * y.norm_squared() + xy * z.norm_squared();
+    (a + num / (2.0 * det), det)
+}
+
+/// Hot cell geometry. `p` are the cell's vertex positions in stored (positive) order, `r` radii.
+#[inline]
+pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
+    let (cc, det) = circumcentre(p[0], p[1], p[2], p[3]);
+    // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
+    let v6 = -det;
+    let mut flags = 0u8;
+    let mut inverted = v6 <= 0.0;
+    let e = [
+        p[1] - p[0],
+        p[2] - p[0],
+        p[3] - p[0],
+        p[2] - p[1],
+        p[3] - p[1],
+        p[3] - p[2],
+    ];
+    let l2 = e.map(|v| v.norm_squared());
+    let lmax2 = l2.iter().fold(0.0f64, |m, &x| m.max(x));
+    // Near-flat: let the exact predicate decide the sign (the float det may round either way).
+    if v6.abs() <= 1e-12 * lmax2 * lmax2.sqrt() {
+        inverted = orient_exact(p) <= 0.0;
+    }
+    if inverted {
+        flags |= CELL_INVERTED;
+    }
+    let n = v6.abs();
+    let l = l2.map(f64::sqrt);
+    // Edge index of the pair (i, j), i < j, in the order of `e`.
+    const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
+    for (k, pair) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
+        if l[k] < r[pair[0]] + r[pair[1]] {
+            flags |= CELL_OVERLAP;
+        }
+    }
+    // Van Oosterom–Strackee per vertex: tan(Ω/2) = N / D with N = |6V| for every vertex and
+    // D = |x||y||z| + (x·y)|z| + (x·z)|y| + (y·z)|x|, dot products from the law of cosines.
+    let mut dv = [0.0f64; 4];
+    for (v, d) in dv.iter_mut().enumerate() {
+        let o: [usize; 3] = match v {
+            0 => [1, 2, 3],
+            1 => [0, 2, 3],
+            2 => [0, 1, 3],
+            _ => [0, 1, 2],
+        };
+        let (lx, ly, lz) = (l[EI[v][o[0]]], l[EI[v][o[1]]], l[EI[v][o[2]]]);
+        let (l2x, l2y, l2z) = (l2[EI[v][o[0]]], l2[EI[v][o[1]]], l2[EI[v][o[2]]]);
+        let xy = 0.5 * (l2x + l2y - l2[EI[o[0]][o[1]]]);
+        let xz = 0.5 * (l2x + l2z - l2[EI[o[0]][o[2]]]);
+        let yz = 0.5 * (l2y + l2z - l2[EI[o[1]][o[2]]]);
+        *d = lx * ly * lz + xy * lz + xz * ly + yz * lx;
+    }
+    let grain_volume = if r[0] == r[1] && r[1] == r[2] && r[2] == r[3] {
+        // Σ Ω_v / 2 = arg Π_v (D_v + iN), in [0, π) because the solid angles of a tet sum to
+        // less than 2π: one atan2 instead of four. Each factor is scaled by 1/(|D|+N) to keep
+        // the product in range; positive scaling does not change the argument.
+        let (mut re, mut im) = (1.0f64, 0.0f64);
+        for &d in &dv {
+            let m = d.abs() + n;
+            // m = 0 only for coincident vertices; leave the product unscaled then.
+            let s = if m > 0.0 { 1.0 / m } else { 1.0 };
+            let (fr, fi) = (d * s, n * s);
+            let nr = re * fr - im * fi;
+            let ni = re * fi + im * fr;
+            re = nr;
+            im = ni;
+        }
+        let omega_sum = 2.0 * math::atan2(im, re);
+        omega_sum * r[0] * r[0] * r[0] / 3.0
+    } else {
+        let mut g = 0.0;
+        for v in 0..4 {
+            let omega = 2.0 * math::atan2(n, dv[v]);
+            g += omega * r[v] * r[v] * r[v] / 3.0;
+        }
+        g
+    };
+    let volume = n / 6.0;
+    let raw = volume - grain_volume;
+    let pore_volume = if raw < 0.0 {
+        flags |= CELL_CLAMPED;
+        0.0
+    } else {
+        raw
+    };
+    // Poke-through: the distance from vertex v to the opposite triangle is at least the height
+    // h_v = 6V / (2 A_opp); only when h_v < R_v is the exact triangle distance needed.
+    for v in 0..4 {
+        let o: [usize; 3] = match v {
+            0 => [1, 2, 3],
+            1 => [0, 2, 3],
+            2 => [0, 1, 3],
+            _ => [0, 1, 2],
+        };
+        let cr = (p[o[1]] - p[o[0]]).cross(&(p[o[2]] - p[o[0]]));
+        if n * n < r[v] * r[v] * cr.norm_squared()
+            && point_triangle_distance(p[v], p[o[0]], p[o[1]], p[o[2]]) < r[v]
+        {
+            flags |= CELL_POKE_THROUGH;
+        }
+    }
+    let circumradius = (cc - p[0]).norm();
+    let mut pore_radius = f64::INFINITY;
+    for v in 0..4 {
+        pore_radius = pore_radius.min((cc - p[v]).norm() - r[v]);
+    }
+    CellHot {
+        volume,
+        grain_volume,
+        pore_volume,
+        circumcentre: cc,
+        circumradius,
+        pore_radius,
+        flags,
+    }
+}
+
+fn orient_exact(p: [Vec3; 4]) -> f64 {
+    let c = |v: Vec3| robust::Coord3D {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    };
+    robust::orient3d(c(p[0]), c(p[1]), c(p[2]), c(p[3]))
+}
+
+/// Hot face geometry for the throat triangle `p` with grain radii `r`.
+#[inline]
+pub fn face_hot(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
+    let u = p[1] - p[0];
+    let v = p[2] - p[0];
+    let w = p[2] - p[1];
+    let n = u.cross(&v);
+    let n2 = n.norm_squared();
+    let nn = n2.sqrt();
+    let area = 0.5 * nn;
+    let (lu2, lv2, lw2) = (u.norm_squared(), v.norm_squared(), w.norm_squared());
+    let mut flags = 0u8;
+    let sectors = if r[0] == r[1] && r[1] == r[2] {
+        // The angles of a triangle sum to π.
+        0.5 * PI * r[0] * r[0]
+    } else {
+        let a0 = math::atan2(nn, u.dot(&v));
+        let a1 = math::atan2(nn, -u.dot(&w));
+        let a2 = PI - a0 - a1;
+        0.5 * (a0 * r[0] * r[0] + a1 * r[1] * r[1] + a2.max(0.0) * r[2] * r[2])
+    };
+    let raw = area - sectors;
+    let void_area = if raw < 0.0 {
+        flags |= FACE_CLAMPED;
+        0.0
+    } else {
+        raw
+    };
+    // Circle of vertex i crosses the opposite side: height |n|/l_opp below R_i, then exact.
+    let opp = [(lw2, 1usize, 2usize), (lv2, 0, 2), (lu2, 0, 1)];
+    for (i, &(l2, a, b)) in opp.iter().enumerate() {
+        if n2 < r[i] * r[i] * l2 && point_segment_distance(p[i], p[a], p[b]) < r[i] {
+            flags |= FACE_POKE_THROUGH;
+        }
+    }
+    let throat_radius = if r[0] == r[1] && r[1] == r[2] {
+        let rcc = (lu2 * lv2 * lw2).sqrt() / (2.0 * nn);
+        rcc - r[0]
+    } else {
+        apollonius_inner(p, r)
+    };
+    FaceHot {
+        area,
+        void_area,
+        throat_radius,
+        flags,
+    }
+}
+
+/// Radius of the circle in the plane of `p` externally tangent to the three circles (p_i, r_i):
+/// |Q − p_i| = ρ + r_i. Subtracting the first equation from the others makes Q linear in ρ,
+/// Q = A0 + ρ A1; then |Q − p_0| = ρ + r_0 is a quadratic in ρ whose larger root is the inner
+/// tangent circle (for equal radii it reduces to r_cc − r). If the quadratic degenerates (radii
+/// very unequal compared with the spacing), falls back to the clearance at the circumcentre.
+pub fn apollonius_inner(p: [Vec3; 3], r: [f64; 3]) -> f64 {
+    let u = p[1] - p[0];
+    let v = p[2] - p[0];
+    let lu = u.norm();
+    let e1 = u / lu;
+    let x2 = v.dot(&e1);
+    let y2 = (v - e1 * x2).norm();
+    // Local 2D coordinates: p0 = (0,0), p1 = (lu, 0), p2 = (x2, y2).
+    // Q·p_i = (|p_i|² − r_i² + r_0²)/2 − ρ (r_i − r_0) =: α_i + β_i ρ.
+    let a1 = 0.5 * (lu * lu - r[1] * r[1] + r[0] * r[0]);
+    let b1 = -(r[1] - r[0]);
+    let a2 = 0.5 * (x2 * x2 + y2 * y2 - r[2] * r[2] + r[0] * r[0]);
+    let b2 = -(r[2] - r[0]);
+    // Solve [lu 0; x2 y2] Q = rhs.
+    let q0 = [a1 / lu, (a2 - x2 * (a1 / lu)) / y2];
+    let q1 = [b1 / lu, (b2 - x2 * (b1 / lu)) / y2];
+    let qa = q1[0] * q1[0] + q1[1] * q1[1] - 1.0;
+    let qb = 2.0 * (q0[0] * q1[0] + q0[1] * q1[1] - r[0]);
+    let qc = q0[0] * q0[0] + q0[1] * q0[1] - r[0] * r[0];
+    let disc = qb * qb - 4.0 * qa * qc;
+    if qa < 0.0 && disc >= 0.0 {
+        // a < 0: the larger root is (−b − √disc)/(2a).
+        let rho = (-qb - disc.sqrt()) / (2.0 * qa);
+        if rho + r[0] >= 0.0 && rho + r[1] >= 0.0 && rho + r[2] >= 0.0 {
+            return rho;
+        }
+    }
+    let lu2 = u.norm_squared();
+    let lv2 = v.norm_squared();
+    let n = u.cross(&v);
+    let cc = p[0] + (v.cross(&n) * lu2 + n.cross(&u) * lv2) / (2.0 * n.norm_squared());
+    (0..3)
+        .map(|i| (cc - p[i]).norm() - r[i])
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Every angle of one cell. Slot order follows the stored cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellDetail {
+    pub volume: f64,
+    /// Ω_v at each vertex (Van Oosterom–Strackee, atan2 form).
+    pub solid_angles: [f64; 4],
+    /// Dihedral angle at each local edge, in `LOCAL_EDGES` order.
+    pub dihedral_angles: [f64; 6],
+    /// `face_edge_angles[k][m]`: for the face opposite slot k, the angle between the face plane
+    /// and the edge from its m-th vertex (in slot order, skipping k) to vertex k (seed's φ in i2).
+    pub face_edge_angles: [[f64; 3]; 4],
+    pub pore_volume: f64,
+    pub grain_volume: f64,
+    pub circumcentre: Vec3,
+    pub circumradius: f64,
+    pub pore_radius: f64,
+    pub flags: u8,
+}
+
+/// Detailed cell geometry (all angles), independent formulas per vertex and edge.
+pub fn cell_detail(p: [Vec3; 4], r: [f64; 4]) -> CellDetail {
+    let hot = cell_hot(p, r);
+    let mut solid_angles = [0.0; 4];
+    let mut grain = 0.0;
+    for v in 0..4 {
+        let o: Vec<usize> = (0..4).filter(|&i| i != v).collect();
+        let x = p[o[0]] - p[v];
+        let y = p[o[1]] - p[v];
+        let z = p[o[2]] - p[v];
+        let (lx, ly, lz) = (x.norm(), y.norm(), z.norm());
+        let num = x.dot(&y.cross(&z)).abs();
+        let den = lx * ly * lz + x.dot(&y) * lz + x.dot(&z) * ly + y.dot(&z) * lx;
+        let mut om = 2.0 * math::atan2(num, den);
+        if om < 0.0 {
+            om += 2.0 * PI;
+        }
+        solid_angles[v] = om;
+        grain += om * r[v] * r[v] * r[v] / 3.0;
+    }
+    let mut dihedral_angles = [0.0; 6];
+    for (k, &[v, w]) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
+        let o: Vec<usize> = (0..4).filter(|&i| i != v && i != w).collect();
+        let e = (p[w] - p[v]).normalize();
+        let a = p[o[0]] - p[v];
+        let b = p[o[1]] - p[v];
+        let ap = a - e * a.dot(&e);
+        let bp = b - e * b.dot(&e);
+        // atan2(|a⊥×b⊥|, a⊥·b⊥) is acos(â⊥·b̂⊥) without its loss of accuracy near 0 and π.
+        dihedral_angles[k] = math::atan2(ap.cross(&bp).norm(), ap.dot(&bp));
+    }
+    let mut face_edge_angles = [[0.0; 3]; 4];
+    for (k, fe) in face_edge_angles.iter_mut().enumerate() {
+        let o: Vec<usize> = (0..4).filter(|&i| i != k).collect();
+        let mut nt = (p[o[1]] - p[o[0]]).cross(&(p[o[2]] - p[o[0]])).normalize();
+        if nt.dot(&(p[k] - p[o[0]])) < 0.0 {
+            nt = -nt;
+        }
+        for (m, &v) in o.iter().enumerate() {
+            let d = p[k] - p[v];
+            fe[m] = math::asin((nt.dot(&d) / d.norm()).clamp(-1.0, 1.0));
+        }
+    }
+    let raw = hot.volume - grain;
+    CellDetail {
+        volume: hot.volume,
+        solid_angles,
+        dihedral_angles,
+        face_edge_angles,
+        pore_volume: raw.max(0.0),
+        grain_volume: grain,
+        circumcentre: hot.circumcentre,
+        circumradius: hot.circumradius,
+        pore_radius: hot.pore_radius,
+        flags: hot.flags,
+    }
+}
+
+/// Every angle of one throat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceDetail {
+    pub area: f64,
+    /// Interior angle α_v at each vertex.
+    pub angles: [f64; 3],
+    /// Unit normal (p1−p0)×(p2−p0), normalized.
+    pub normal: Vec3,
+    pub circumcentre: Vec3,
+    pub circumradius: f64,
+    pub void_area: f64,
+    pub throat_radius: f64,
+    pub flags: u8,
+}
+
+/// Detailed face geometry, angles computed one by one.
+pub fn face_detail(p: [Vec3; 3], r: [f64; 3]) -> FaceDetail {
+    let hot = face_hot(p, r);
+    let mut angles = [0.0; 3];
+    for (i, a) in angles.iter_mut().enumerate() {
+        let x = p[(i + 1) % 3] - p[i];
+        let y = p[(i + 2) % 3] - p[i];
+        *a = math::atan2(x.cross(&y).norm(), x.dot(&y));
+    }
+    let u = p[1] - p[0];
+    let v = p[2] - p[0];
+    let n = u.cross(&v);
+    let cc = p[0]
+        + (v.cross(&n) * u.norm_squared() + n.cross(&u) * v.norm_squared())
+            / (2.0 * n.norm_squared());
+    let sectors: f64 = (0..3).map(|i| 0.5 * angles[i] * r[i] * r[i]).sum();
+    FaceDetail {
+        area: hot.area,
+        angles,
+        normal: n.normalize(),
+        circumcentre: cc,
+        circumradius: (cc - p[0]).norm(),
+        void_area: (hot.area - sectors).max(0.0),
+        throat_radius: hot.throat_radius,
+        flags: hot.flags,
+    }
+}
