@@ -16,8 +16,11 @@ pub const CELL_INVERTED: u8 = 1;
 pub const CELL_POKE_THROUGH: u8 = 2;
 /// Cell flag: tet volume minus sectors was negative and the pore volume was clamped to 0.
 pub const CELL_CLAMPED: u8 = 4;
-/// Cell flag: two grains of the cell overlap (their lens is counted twice by the sectors).
+/// Cell flag: two grains of the cell overlap by more than [`OVERLAP_TOLERANCE`] of their radius
+/// sum (their lens is then counted twice by the sectors; touching within round-off is not).
 pub const CELL_OVERLAP: u8 = 8;
+/// Relative overlap below which two grains count as touching, not overlapping.
+pub const OVERLAP_TOLERANCE: f64 = 1e-9;
 /// Flags after which the cell's pore-body numbers are not trusted: no liquid events in it.
 pub const CELL_DEGENERATE: u8 = CELL_INVERTED | CELL_POKE_THROUGH | CELL_CLAMPED;
 
@@ -156,7 +159,7 @@ pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
     // Edge index of the pair (i, j), i < j, in the order of `e`.
     const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
     for (k, pair) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
-        if l[k] < r[pair[0]] + r[pair[1]] {
+        if l[k] < (r[pair[0]] + r[pair[1]]) * (1.0 - OVERLAP_TOLERANCE) {
             flags |= CELL_OVERLAP;
         }
     }

@@ -1,0 +1,509 @@
+//! Pore-body and throat geometry: analytic answers, closure identities (Σ solid angles = 4π,
+//! Σ dihedrals = 2π, volume balance), Monte Carlo volumes/areas, refresh behaviour.
+
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use wetgran::geometry::delaunay::LOCAL_EDGES;
+use wetgran::geometry::pore::{
+    formulas, PoreNetwork, WallExclusion, WallPlane, CELL_INVERTED, CELL_POKE_THROUGH,
+};
+use wetgran::math::Vec3;
+
+/// Counts allocations so the test can prove `refresh` allocates nothing.
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn unif(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// Radius-1 spheres on a dilated FCC lattice (solid fraction `phi`), jittered without overlap.
+fn packing(m: usize, phi: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let s = libm::cbrt(0.740_480_489_693_061 / phi);
+    let a = 2.0 * 2f64.sqrt() * s;
+    let half = (s - 1.0) / 3f64.sqrt();
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let mut pts = Vec::new();
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                for b in &basis {
+                    let mut jit = || (2.0 * unif(&mut rng) - 1.0) * half;
+                    pts.push([
+                        (i as f64 + b[0]) * a + jit(),
+                        (j as f64 + b[1]) * a + jit(),
+                        (k as f64 + b[2]) * a + jit(),
+                    ]);
+                }
+            }
+        }
+    }
+    pts
+}
+
+fn v3(p: [f64; 3]) -> Vec3 {
+    Vec3::new(p[0], p[1], p[2])
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn regular_touching_tetrahedron_matches_closed_forms() {
+    // Edge 2: the vertices (±1, ±1, ±1) with an even number of minus signs, scaled by 1/√2.
+    let s = 1.0 / 2f64.sqrt();
+    let pts = [[s, s, s], [s, -s, -s], [-s, s, -s], [-s, -s, s]];
+    let r = [1.0; 4];
+    let net = PoreNetwork::build(&pts, &r).unwrap();
+    assert_eq!(net.topology().num_cells(), 1);
+    // Closed forms for edge a = 2, R = 1.
+    let a = 2.0f64;
+    let v_tet = a * a * a / (6.0 * 2f64.sqrt());
+    let dihedral = libm::acos(1.0 / 3.0);
+    let omega = 3.0 * dihedral - PI; // Girard: Ω = Σ dihedrals at the vertex − π
+    let v_pore = v_tet - 4.0 * omega / 3.0;
+    let r_circ = a * 6f64.sqrt() / 4.0;
+    let r_cc = a / 3f64.sqrt();
+    let a_void = 3f64.sqrt() * a * a / 4.0 - PI / 2.0;
+    let face_edge = libm::asin((2.0f64 / 3.0).sqrt());
+    // The brief's printed values (§2.4), to their 6 digits. Its V_pore = 0.207764 is 2.4e-6 above
+    // the closed form 2√2/3 − (4/3)(3 acos(1/3) − π) = 0.2077616, so it is checked separately.
+    assert!((v_pore - 0.207764).abs() < 3e-6);
+    assert!((v_pore - 0.207_761_6).abs() < 1e-7);
+    for (x, y) in [
+        (v_tet, 0.942809),
+        (omega, 0.551286),
+        (r_cc, 1.154701),
+        (r_circ, 1.224745),
+        (a_void, 0.161254),
+    ] {
+        assert!((x - y).abs() < 5e-7, "{x} vs {y}");
+    }
+    assert!((face_edge.to_degrees() - 54.7356).abs() < 5e-5);
+    let c = net.cells();
+    assert!(close(c.volume[0], v_tet, 1e-14));
+    assert!(close(c.pore_volume[0], v_pore, 1e-13));
+    assert!(close(c.circumradius[0], r_circ, 1e-14));
+    assert!(close(c.pore_radius[0], r_circ - 1.0, 1e-13));
+    assert_eq!(c.flags[0], 0);
+    for f in 0..4 {
+        assert!(close(net.faces().throat_radius[f], r_cc - 1.0, 1e-13));
+        assert!(close(net.faces().void_area[f], a_void, 1e-13));
+        let fd = net.face_detail(f as u32, &pts, &r);
+        assert!(fd.angles.iter().all(|&x| close(x, PI / 3.0, 1e-14)));
+        assert!(close(fd.circumradius, r_cc, 1e-14));
+    }
+    for e in 0..6 {
+        assert!(close(net.edges().gap[e], 0.0, 1e-14));
+    }
+    let d = net.cell_detail(0, &pts, &r);
+    assert!(d.solid_angles.iter().all(|&x| close(x, omega, 1e-13)));
+    assert!(d.dihedral_angles.iter().all(|&x| close(x, dihedral, 1e-13)));
+    assert!(d
+        .face_edge_angles
+        .iter()
+        .flatten()
+        .all(|&x| close(x, face_edge, 1e-13)));
+    // Unequal-radius path with equal values must agree with the equal-radius fast path.
+    let hot = formulas::cell_hot(pts.map(v3), r);
+    let r2 = [1.0, 1.0, 1.0, 1.0 + 1e-300];
+    let hot2 = formulas::cell_hot(pts.map(v3), r2);
+    assert!(close(hot.pore_volume, hot2.pore_volume, 1e-13));
+}
+
+#[test]
+fn solid_angles_close_to_4pi_and_dihedrals_to_2pi() {
+    let pts = packing(4, 0.55, 1);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    // Polydisperse radii: exercises the per-vertex (unequal) formulas as well.
+    let r: Vec<f64> = (0..pts.len()).map(|_| 0.8 + 0.2 * unif(&mut rng)).collect();
+    let net = PoreNetwork::build(&pts, &r).unwrap();
+    let t = net.topology();
+    let mut omega = vec![0.0; pts.len()];
+    let mut dihedral = vec![0.0; t.num_edges()];
+    for c in 0..t.num_cells() {
+        let d = net.cell_detail(c as u32, &pts, &r);
+        for k in 0..4 {
+            omega[t.cells[c][k] as usize] += d.solid_angles[k];
+        }
+        for k in 0..6 {
+            dihedral[t.cell_edges[c][k] as usize] += d.dihedral_angles[k];
+        }
+        // Hot path (no per-vertex angles stored) agrees with the detailed formulas.
+        assert!(close(net.cells().grain_volume[c], d.grain_volume, 1e-12));
+        assert!(close(net.cells().pore_volume[c], d.pore_volume, 1e-12));
+        let _ = LOCAL_EDGES;
+    }
+    let mut interior = 0;
+    for v in 0..pts.len() {
+        if !t.vertex_on_hull[v] {
+            interior += 1;
+            assert!(
+                (omega[v] - 4.0 * PI).abs() < 1e-11,
+                "vertex {v}: {}",
+                omega[v]
+            );
+        } else {
+            assert!(omega[v] < 4.0 * PI - 1e-6);
+        }
+    }
+    assert!(interior > 20);
+    for e in 0..t.num_edges() {
+        if !t.edge_on_hull[e] {
+            assert!(
+                (dihedral[e] - 2.0 * PI).abs() < 1e-11,
+                "edge {e}: {}",
+                dihedral[e]
+            );
+        }
+    }
+    for f in 0..t.num_faces() {
+        let d = net.face_detail(f as u32, &pts, &r);
+        assert!((d.angles.iter().sum::<f64>() - PI).abs() < 1e-13);
+        assert!(close(net.faces().void_area[f], d.void_area, 1e-12));
+    }
+}
+
+#[test]
+fn volume_balance_on_a_touching_cubic_lattice_box() {
+    // Spheres of radius 1 at spacing 2 (touching): hull = (2(m−1))³; a sphere contributes the
+    // fraction of it inside the box (1/2 per boundary coordinate), Σ = (m−1)³ · 4π/3.
+    let m = 6;
+    let mut pts = Vec::new();
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                pts.push([2.0 * i as f64, 2.0 * j as f64, 2.0 * k as f64]);
+            }
+        }
+    }
+    let r = vec![1.0; pts.len()];
+    let net = PoreNetwork::build(&pts, &r).unwrap();
+    let hull = (2.0 * (m - 1) as f64).powi(3);
+    let grains = ((m - 1) as f64).powi(3) * 4.0 * PI / 3.0;
+    assert!(net.cells().flags.iter().all(|&f| f == 0));
+    assert!(close(net.total_cell_volume(), hull, 1e-13));
+    assert!(close(net.hull_volume(&pts), hull, 1e-13));
+    assert!(close(net.total_grain_volume(), grains, 1e-12));
+    assert!(close(net.total_pore_volume(), hull - grains, 1e-12));
+}
+
+#[test]
+fn volume_balance_on_a_jittered_packing() {
+    let pts = packing(5, 0.55, 3);
+    let r = vec![1.0; pts.len()];
+    let net = PoreNetwork::build(&pts, &r).unwrap();
+    let hull = net.hull_volume(&pts);
+    assert!(close(net.total_cell_volume(), hull, 1e-12));
+    // Interior grains lie entirely inside the hull: per vertex Σ sectors = 4πR³/3 exactly when
+    // no incident cell is degenerate.
+    let t = net.topology();
+    let mut g = vec![0.0; pts.len()];
+    for c in 0..t.num_cells() {
+        let d = net.cell_detail(c as u32, &pts, &r);
+        for k in 0..4 {
+            g[t.cells[c][k] as usize] += d.solid_angles[k] / 3.0;
+        }
+    }
+    for v in 0..pts.len() {
+        if !t.vertex_on_hull[v] {
+            assert!(close(g[v], 4.0 * PI / 3.0, 1e-12));
+        }
+    }
+    let unclamped: f64 = net.total_cell_volume() - net.total_grain_volume();
+    let clamped_any = net.cells().flags.iter().any(|&f| f & 4 != 0);
+    if !clamped_any {
+        assert!(close(net.total_pore_volume(), unclamped, 1e-12));
+    }
+}
+
+/// Random cell with radii small enough that no grain reaches an opposite face and no two grains
+/// overlap; pore volume by Monte Carlo (uniform points in the tet via sorted uniforms).
+#[test]
+fn pore_body_volume_agrees_with_monte_carlo() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for trial in 0..8 {
+        let p: [Vec3; 4] = std::array::from_fn(|_| {
+            Vec3::new(
+                3.0 * unif(&mut rng),
+                3.0 * unif(&mut rng),
+                3.0 * unif(&mut rng),
+            )
+        });
+        let mut p = p;
+        let det = (p[1] - p[0]).dot(&(p[2] - p[0]).cross(&(p[3] - p[0])));
+        if det > 0.0 {
+            p.swap(2, 3); // stored cells are negative in the right-handed sense
+        }
+        // Largest admissible radius per vertex: distance to the opposite face and half the
+        // shortest incident edge.
+        let mut rmax = [f64::INFINITY; 4];
+        for v in 0..4 {
+            let o: Vec<usize> = (0..4).filter(|&i| i != v).collect();
+            rmax[v] = formulas::point_triangle_distance(p[v], p[o[0]], p[o[1]], p[o[2]]);
+            for &w in &o {
+                rmax[v] = rmax[v].min(0.5 * (p[w] - p[v]).norm());
+            }
+        }
+        let equal = trial % 2 == 0;
+        let rmin = rmax.iter().cloned().fold(f64::INFINITY, f64::min);
+        let r: [f64; 4] = std::array::from_fn(|v| {
+            if equal {
+                0.95 * rmin
+            } else {
+                (0.5 + 0.45 * unif(&mut rng)) * rmax[v]
+            }
+        });
+        let h = formulas::cell_hot(p, r);
+        assert_eq!(h.flags & (CELL_POKE_THROUGH | CELL_INVERTED), 0);
+        let n = 400_000;
+        let mut outside = 0u32;
+        for _ in 0..n {
+            let mut s = [unif(&mut rng), unif(&mut rng), unif(&mut rng)];
+            s.sort_by(f64::total_cmp);
+            let b = [s[0], s[1] - s[0], s[2] - s[1], 1.0 - s[2]];
+            let x = p[0] * b[0] + p[1] * b[1] + p[2] * b[2] + p[3] * b[3];
+            if (0..4).all(|v| (x - p[v]).norm_squared() > r[v] * r[v]) {
+                outside += 1;
+            }
+        }
+        let frac = f64::from(outside) / n as f64;
+        let est = h.volume * frac;
+        let sigma = h.volume * (frac * (1.0 - frac) / n as f64).sqrt();
+        assert!(
+            (est - h.pore_volume).abs() < 5.0 * sigma + 1e-12,
+            "trial {trial}: MC {est} ± {sigma} vs {}",
+            h.pore_volume
+        );
+    }
+}
+
+#[test]
+fn throat_void_area_and_radius_agree_with_sampling() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    for trial in 0..6 {
+        let p: [Vec3; 3] = std::array::from_fn(|_| {
+            Vec3::new(
+                3.0 * unif(&mut rng),
+                3.0 * unif(&mut rng),
+                3.0 * unif(&mut rng),
+            )
+        });
+        let mut rmax = [f64::INFINITY; 3];
+        for i in 0..3 {
+            let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+            rmax[i] = formulas::point_segment_distance(p[i], p[a], p[b])
+                .min(0.5 * (p[a] - p[i]).norm())
+                .min(0.5 * (p[b] - p[i]).norm());
+        }
+        let r: [f64; 3] = std::array::from_fn(|i| {
+            if trial == 0 {
+                0.9 * rmax.iter().cloned().fold(f64::INFINITY, f64::min)
+            } else {
+                (0.5 + 0.45 * unif(&mut rng)) * rmax[i]
+            }
+        });
+        let h = formulas::face_hot(p, r);
+        assert_eq!(h.flags, 0);
+        // Void area: uniform samples in the triangle.
+        let n = 400_000;
+        let mut outside = 0u32;
+        let mut best = f64::NEG_INFINITY;
+        for _ in 0..n {
+            let (mut u, mut v) = (unif(&mut rng), unif(&mut rng));
+            if u + v > 1.0 {
+                u = 1.0 - u;
+                v = 1.0 - v;
+            }
+            let x = p[0] + (p[1] - p[0]) * u + (p[2] - p[0]) * v;
+            let clear = (0..3)
+                .map(|i| (x - p[i]).norm() - r[i])
+                .fold(f64::INFINITY, f64::min);
+            if clear > 0.0 {
+                outside += 1;
+            }
+            best = best.max(clear);
+        }
+        let frac = f64::from(outside) / n as f64;
+        let sigma = h.area * (frac * (1.0 - frac) / n as f64).sqrt();
+        assert!((h.area * frac - h.void_area).abs() < 5.0 * sigma + 1e-12);
+        // The tangent circle's radius is the largest clearance in the face, when its centre
+        // lies in the triangle (sampling approaches it from below).
+        let d = formulas::face_detail(p, r);
+        if d.angles.iter().all(|&a| a < PI / 2.0) && h.throat_radius > 0.0 {
+            assert!(
+                best <= h.throat_radius + 1e-12,
+                "{best} > {}",
+                h.throat_radius
+            );
+            assert!(
+                best > h.throat_radius - 2e-2 * h.area.sqrt(),
+                "{best} vs {}",
+                h.throat_radius
+            );
+        }
+    }
+}
+
+#[test]
+fn refresh_is_allocation_free_reversible_and_counts_damage() {
+    let pts = packing(4, 0.55, 5);
+    let r = vec![1.0; pts.len()];
+    let mut net = PoreNetwork::build(&pts, &r).unwrap();
+    let original = net.clone();
+    assert_eq!(net.last_refresh().inverted_cells, 0);
+    assert_eq!(net.last_refresh().non_delaunay_faces, 0);
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let moved: Vec<Vec3> = pts
+        .iter()
+        .map(|p| {
+            let mut d = || (2.0 * unif(&mut rng) - 1.0) * 0.4;
+            Vec3::new(p[0] + d(), p[1] + d(), p[2] + d())
+        })
+        .collect();
+    let before = ALLOCS.load(Ordering::Relaxed);
+    let rep = net.refresh(&moved, &r).unwrap();
+    let after = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(after, before, "refresh allocated");
+    // The filtered count equals the exact count of the topology checker.
+    let moved_arr: Vec<[f64; 3]> = moved.iter().map(|v| [v.x, v.y, v.z]).collect();
+    assert_eq!(
+        rep.non_delaunay_faces as usize,
+        net.topology().count_non_delaunay_faces(&moved_arr)
+    );
+    assert!(
+        rep.non_delaunay_faces > 0,
+        "0.4 R moves should break some faces"
+    );
+    // A fresh triangulation of the moved points is Delaunay again.
+    let fresh = PoreNetwork::build(&moved, &r).unwrap();
+    assert_eq!(fresh.last_refresh().non_delaunay_faces, 0);
+    // Back to the original positions: bitwise the original state.
+    net.refresh(&pts, &r).unwrap();
+    assert_eq!(net, original);
+    // Length mismatch is an error, not a panic.
+    assert!(net.refresh(&pts[1..], &r).is_err());
+}
+
+#[test]
+fn inverted_cell_is_counted_exactly() {
+    let pts = [
+        [0.0, 0.0, 0.0],
+        [3.0, 0.0, 0.0],
+        [0.0, 3.0, 0.0],
+        [0.0, 0.0, 3.0],
+    ];
+    let r = [0.5; 4];
+    let mut net = PoreNetwork::build(&pts, &r).unwrap();
+    assert_eq!(net.last_refresh().inverted_cells, 0);
+    let mut q = pts;
+    q[3][2] = 0.0; // exactly flat
+    assert_eq!(net.refresh(&q, &r).unwrap().inverted_cells, 1);
+    q[3][2] = -1e-300; // through the opposite face by a hair
+    let rep = net.refresh(&q, &r).unwrap();
+    assert_eq!(rep.inverted_cells, 1);
+    assert!(rep.needs_retriangulation());
+    q[3][2] = 1e-300;
+    assert_eq!(net.refresh(&q, &r).unwrap().inverted_cells, 0);
+}
+
+#[test]
+fn poke_through_is_flagged() {
+    // Flat cell: vertex 3 sits 0.3 above the big opposite face, radius 1.
+    let pts = [
+        [0.0, 0.0, 0.0],
+        [4.0, 0.0, 0.0],
+        [0.0, 4.0, 0.0],
+        [1.0, 1.0, 0.3],
+    ];
+    let r = [1.0; 4];
+    let net = PoreNetwork::build(&pts, &r).unwrap();
+    assert!(net.cells().flags[0] & CELL_POKE_THROUGH != 0);
+    assert!(!net.cell_liquid_ok(0));
+    assert_eq!(net.last_refresh().poke_through_cells, 1);
+}
+
+#[test]
+fn wall_eligibility_matches_brute_force() {
+    let pts = packing(4, 0.55, 7);
+    let r = vec![1.0; pts.len()];
+    let mut net = PoreNetwork::build(&pts, &r).unwrap();
+    let hi = pts
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p[0]).max(p[1]).max(p[2]))
+        + 1.0;
+    let mut planes = Vec::new();
+    for a in 0..3 {
+        let mut n = [0.0; 3];
+        n[a] = 2.0; // unnormalized on purpose
+        planes.push(WallPlane::new(n, -2.0).unwrap()); // x_a = -1
+        planes.push(WallPlane::new(n, 2.0 * hi).unwrap()); // x_a = hi
+    }
+    let excl = WallExclusion::for_radius(1.0);
+    assert_eq!(excl.distance, 2.0);
+    net.update_eligibility(&pts, &planes, excl).unwrap();
+    let ok = |v: u32| {
+        let p = pts[v as usize];
+        (0..3).all(|a| p[a] + 1.0 >= 2.0 && hi - p[a] >= 2.0)
+    };
+    let t = net.topology();
+    let mut n_ok = 0;
+    for c in 0..t.num_cells() {
+        let e = t.cells[c].iter().all(|&v| ok(v));
+        assert_eq!(net.cells().eligible[c], e);
+        n_ok += usize::from(e);
+    }
+    assert!(n_ok > 0 && n_ok < t.num_cells());
+    for (f, tri) in t.faces.iter().enumerate() {
+        assert_eq!(net.faces().eligible[f], tri.iter().all(|&v| ok(v)));
+    }
+    for (e, pair) in t.edges.iter().enumerate() {
+        assert_eq!(net.edges().eligible[e], pair.iter().all(|&v| ok(v)));
+    }
+    assert!(WallPlane::new([0.0; 3], 1.0).is_none());
+    let bad = [WallPlane {
+        normal: [f64::NAN, 0.0, 0.0],
+        offset: 0.0,
+    }];
+    assert!(net.update_eligibility(&pts, &bad, excl).is_err());
+}
+
+#[test]
+fn network_serializes_and_rejects_bad_radii() {
+    let pts = packing(3, 0.55, 9);
+    let r = vec![1.0; pts.len()];
+    let net = PoreNetwork::build(&pts, &r).unwrap();
+    let cfg = bincode::config::standard();
+    let bytes = bincode::serde::encode_to_vec(&net, cfg).unwrap();
+    let (back, _): (PoreNetwork, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+    assert_eq!(back, net);
+    let again = PoreNetwork::build(&pts, &r).unwrap();
+    assert_eq!(bincode::serde::encode_to_vec(&again, cfg).unwrap(), bytes);
+    let mut bad = r.clone();
+    bad[3] = -1.0;
+    assert!(PoreNetwork::build(&pts, &bad).is_err());
+    bad[3] = f64::NAN;
+    assert!(PoreNetwork::build(&pts, &bad).is_err());
+    assert!(PoreNetwork::build(&pts, &r[1..]).is_err());
+}
