@@ -1,0 +1,280 @@
+//! `wetgran network` end to end: outputs, an independent read-back of the .vtu files, and error
+//! messages that name the file and line.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use wetgran::cli::network::{run, Args};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("network_cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn args(spheres: &Path, out: &Path) -> Args {
+    Args {
+        spheres: spheres.to_path_buf(),
+        out: out.to_path_buf(),
+        walls: Vec::new(),
+        wall_distance: 2.0,
+    }
+}
+
+/// Minimal VTU reader written for this test (string scanning, not the writer's code): returns
+/// the piece sizes and every DataArray's text content by Name.
+struct Vtu {
+    points: usize,
+    cells: usize,
+    arrays: BTreeMap<String, (String, Vec<String>)>,
+}
+
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!("{name}=\"");
+    let i = tag.find(&key)? + key.len();
+    let j = tag[i..].find('"')? + i;
+    Some(tag[i..j].to_string())
+}
+
+fn read_vtu(path: &Path) -> Vtu {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.starts_with("<?xml"));
+    assert!(text.contains("<VTKFile type=\"UnstructuredGrid\""));
+    assert!(text.trim_end().ends_with("</VTKFile>"));
+    let piece_at = text.find("<Piece ").unwrap();
+    let piece = &text[piece_at..piece_at + text[piece_at..].find('>').unwrap()];
+    let points = attr(piece, "NumberOfPoints").unwrap().parse().unwrap();
+    let cells = attr(piece, "NumberOfCells").unwrap().parse().unwrap();
+    let mut arrays = BTreeMap::new();
+    let mut rest = &text[..];
+    while let Some(i) = rest.find("<DataArray ") {
+        let close = i + rest[i..].find('>').unwrap();
+        let tag = &rest[i..close];
+        let end = close + rest[close..].find("</DataArray>").unwrap();
+        let body: Vec<String> = rest[close + 1..end]
+            .split_whitespace()
+            .map(str::to_string)
+            .collect();
+        let name = attr(tag, "Name").unwrap();
+        let ty = attr(tag, "type").unwrap();
+        assert_eq!(attr(tag, "format").as_deref(), Some("ascii"));
+        assert!(arrays.insert(name, (ty, body)).is_none(), "duplicate array");
+        rest = &rest[end..];
+    }
+    Vtu {
+        points,
+        cells,
+        arrays,
+    }
+}
+
+fn lattice_csv(m: usize) -> String {
+    let mut s = String::from("# touching unit spheres on a cubic lattice\nx, y, z, r\n\n");
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                s.push_str(&format!("{},{},{},1\n", 2 * i, 2 * j, 2 * k));
+                if k == 1 {
+                    s.push_str("   # a comment between data lines\n");
+                }
+            }
+        }
+    }
+    s
+}
+
+#[test]
+fn lattice_end_to_end_with_independent_readback() {
+    let dir = tmp("lattice");
+    let csv = dir.join("spheres.csv");
+    let m = 4;
+    std::fs::write(&csv, lattice_csv(m)).unwrap();
+    let out = dir.join("out");
+    run(&args(&csv, &out)).unwrap();
+
+    // cells.csv: sorted grain indices, tet volume, pore volume.
+    let cells = std::fs::read_to_string(out.join("cells.csv")).unwrap();
+    let mut lines = cells.lines();
+    assert_eq!(lines.next(), Some("a,b,c,d,tet_volume,pore_volume"));
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let cubes = (m - 1) * (m - 1) * (m - 1);
+    assert_eq!(
+        rows.len(),
+        6 * cubes,
+        "SoS splits every lattice cube into 6 tets"
+    );
+    let mut tet_sum = 0.0;
+    let mut pore_sum = 0.0;
+    for r in &rows {
+        let ids: Vec<u32> = r[..4].iter().map(|x| x.parse().unwrap()).collect();
+        assert!(ids.windows(2).all(|w| w[0] < w[1]));
+        assert!(ids[3] < (m * m * m) as u32);
+        tet_sum += r[4].parse::<f64>().unwrap();
+        pore_sum += r[5].parse::<f64>().unwrap();
+    }
+    let hull = (2.0 * (m - 1) as f64).powi(3);
+    let grains = ((m - 1) as f64).powi(3) * 4.0 * PI / 3.0;
+    assert!((tet_sum - hull).abs() < 1e-10);
+    assert!((pore_sum - (hull - grains)).abs() < 1e-10);
+
+    // summary.json
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(js["grains"], (m * m * m) as u64);
+    assert_eq!(js["cells"], rows.len() as u64);
+    assert!((js["hull_volume"].as_f64().unwrap() - hull).abs() < 1e-10);
+    assert!((js["grain_volume_in_hull"].as_f64().unwrap() - grains).abs() < 1e-10);
+    assert!((js["total_pore_volume"].as_f64().unwrap() - (hull - grains)).abs() < 1e-10);
+    assert_eq!(js["flagged_cells"]["degenerate"], 0);
+    assert!(js["timing_s"]["triangulate"].as_f64().unwrap() >= 0.0);
+
+    // network.vtu read back independently; its pore volumes equal cells.csv exactly.
+    let v = read_vtu(&out.join("network.vtu"));
+    assert_eq!(v.points, m * m * m);
+    assert_eq!(v.cells, rows.len());
+    let (ty, types) = &v.arrays["types"];
+    assert_eq!(ty, "UInt8");
+    assert!(types.iter().all(|t| t == "10"));
+    let conn = &v.arrays["connectivity"].1;
+    assert_eq!(conn.len(), 4 * v.cells);
+    let offs: Vec<usize> = v.arrays["offsets"]
+        .1
+        .iter()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(offs, (1..=v.cells).map(|i| 4 * i).collect::<Vec<_>>());
+    let pts: Vec<f64> = v.arrays["Points"]
+        .1
+        .iter()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(pts.len(), 3 * v.points);
+    assert_eq!(&pts[..6], &[0.0, 0.0, 0.0, 0.0, 0.0, 2.0]);
+    let pore: Vec<f64> = v.arrays["pore_volume"]
+        .1
+        .iter()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(pore[i], r[5].parse::<f64>().unwrap());
+        let mut ids: Vec<u32> = conn[4 * i..4 * i + 4]
+            .iter()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        ids.sort_unstable();
+        let csv_ids: Vec<u32> = r[..4].iter().map(|x| x.parse().unwrap()).collect();
+        assert_eq!(ids, csv_ids);
+    }
+    assert_eq!(v.arrays["radius"].1.len(), v.points);
+    assert_eq!(v.arrays["flags"].0, "UInt8");
+
+    let th = read_vtu(&out.join("throats.vtu"));
+    assert!(th.arrays["types"].1.iter().all(|t| t == "5"));
+    assert_eq!(th.arrays["connectivity"].1.len(), 3 * th.cells);
+    assert_eq!(th.cells, js["faces"].as_u64().unwrap() as usize);
+    let rt: Vec<f64> = th.arrays["throat_radius"]
+        .1
+        .iter()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // Lattice throats: square-face halves (r_cc = √2, r_t = √2 − 1) and diagonal triangles.
+    assert!(rt.iter().all(|&r| r >= 2f64.sqrt() - 1.0 - 1e-12));
+}
+
+#[test]
+fn walls_switch_off_eligibility_near_them() {
+    let dir = tmp("walls");
+    let csv = dir.join("spheres.csv");
+    std::fs::write(&csv, lattice_csv(6)).unwrap();
+    let out = dir.join("out");
+    let mut a = args(&csv, &out);
+    // Walls touching the outer grains: x = -1 and x = 11; 2R = 2 excludes the outer layer only.
+    a.walls = vec![parse("1,0,0,-1"), parse("1,0,0,11")];
+    run(&a).unwrap();
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // Eligible: cells with every vertex at x ∈ [1, 9], i.e. lattice x-index 1..4: 3 cube layers.
+    assert_eq!(js["liquid_eligible_cells"], 6 * 3 * 5 * 5);
+}
+
+fn parse(s: &str) -> wetgran::geometry::pore::WallPlane {
+    let v: Vec<f64> = s.split(',').map(|x| x.parse().unwrap()).collect();
+    wetgran::geometry::pore::WallPlane::new([v[0], v[1], v[2]], v[3]).unwrap()
+}
+
+fn error_of(name: &str, content: &str) -> String {
+    let dir = tmp(name);
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, content).unwrap();
+    let e = run(&args(&csv, &dir.join("out"))).unwrap_err();
+    format!("{e:#}")
+}
+
+#[test]
+fn bad_files_name_file_and_line() {
+    let e = error_of("nan_text", "x,y,z,r\n0,0,0,1\n# c\n1,zwei,0,1\n");
+    assert!(
+        e.contains("in.csv:4:") && e.contains("column y") && e.contains("\"zwei\""),
+        "{e}"
+    );
+
+    let e = error_of("cols", "x,y,z,r\n0,0,0,1\n1,2,3\n");
+    assert!(e.contains("in.csv:3:") && e.contains("found 3"), "{e}");
+
+    let e = error_of("neg", "x,y,z,r\n0,0,0,1\n1,2,3,-0.5\n");
+    assert!(e.contains("in.csv:3:") && e.contains("-0.5"), "{e}");
+
+    let e = error_of("nan", "x,y,z,r\n0,0,0,1\n1,NaN,3,1\n");
+    assert!(e.contains("in.csv:3:") && e.contains("not finite"), "{e}");
+
+    let e = error_of(
+        "dup",
+        "x,y,z,r\n0,0,0,1\n3,0,0,1\n\n0,3,0,1\n3,0,0,1\n0,0,3,1\n",
+    );
+    assert!(e.contains("in.csv:6:") && e.contains("line 3"), "{e}");
+
+    let e = error_of("few", "x,y,z,r\n0,0,0,1\n3,0,0,1\n0,3,0,1\n");
+    assert!(e.contains("in.csv: ") && e.contains("3 spheres"), "{e}");
+
+    let e = error_of(
+        "flat",
+        "x,y,z,r\n0,0,0,1\n3,0,0,1\n0,3,0,1\n3,3,0,1\n5,1,0,1\n",
+    );
+    assert!(e.contains("coplanar"), "{e}");
+
+    let e = error_of("noheader", "0,0,0,1\n3,0,0,1\n");
+    assert!(e.contains("in.csv:1:") && e.contains("header"), "{e}");
+
+    let e = error_of("badheader", "x,y,radius,z\n0,0,0,1\n");
+    assert!(e.contains("in.csv:1:") && e.contains("header"), "{e}");
+
+    let dir = tmp("missing");
+    let e = run(&args(&dir.join("nope.csv"), &dir)).unwrap_err();
+    assert!(format!("{e}").contains("nope.csv"), "{e}");
+}
+
+#[test]
+fn header_columns_may_come_in_any_order() {
+    let dir = tmp("order");
+    let csv = dir.join("s.csv");
+    std::fs::write(
+        &csv,
+        "R,Z,Y,X\r\n1,0,0,0\r\n1,0,0,3\r\n1,0,3,0\r\n1,3,0,0\r\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    run(&args(&csv, &out)).unwrap();
+    let v = read_vtu(&out.join("network.vtu"));
+    let pts: Vec<f64> = v.arrays["Points"]
+        .1
+        .iter()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(&pts[3..6], &[3.0, 0.0, 0.0]);
+    assert_eq!(v.cells, 1);
+}
