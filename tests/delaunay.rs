@@ -1,6 +1,9 @@
 //! Delaunay tetrahedralization: exact answers on lattices, brute-force oracles on random sets,
 //! topology invariants, determinism and error cases.
 
+// Index loops over parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robust::{insphere, orient3d, Coord3D};

@@ -1,6 +1,9 @@
 //! `wetgran network` end to end: outputs, an independent read-back of the .vtu files, and error
 //! messages that name the file and line.
 
+// Index loops over parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};

@@ -1,6 +1,9 @@
 //! Pore-body and throat geometry: analytic answers, closure identities (Σ solid angles = 4π,
 //! Σ dihedrals = 2π, volume balance), Monte Carlo volumes/areas, refresh behaviour.
 
+// Index loops over parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -144,11 +144,10 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
                     ebuf.push((b, c, EDGE_OF_SLOTS[ia][ib]));
                 }
             }
-            for j in 0..4 {
+            for (j, &u) in cell_neighbors[c as usize].iter().enumerate() {
                 if j == ia {
                     continue;
                 }
-                let u = cell_neighbors[c as usize][j];
                 if u != NONE && u < c {
                     continue; // listed from the lower cell
                 }
