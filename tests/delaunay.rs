@@ -125,14 +125,22 @@ fn check_topology(t: &Triangulation, p: &[[f64; 3]]) {
     for e in 0..t.num_edges() as u32 {
         let ring = t.edge_cells(e);
         let [a, b] = t.edges[e as usize];
-        let mut sorted = ring.to_vec();
-        sorted.sort_unstable();
-        let mut expect: Vec<u32> = (0..nc as u32)
-            .filter(|&c| t.cells[c as usize].contains(&a) && t.cells[c as usize].contains(&b))
-            .collect();
-        expect.sort_unstable();
         if nc < 3000 {
+            // Brute force: the ring holds exactly the cells containing both endpoints.
+            let mut sorted = ring.to_vec();
+            sorted.sort_unstable();
+            let expect: Vec<u32> = (0..nc as u32)
+                .filter(|&c| t.cells[c as usize].contains(&a) && t.cells[c as usize].contains(&b))
+                .collect();
             assert_eq!(sorted, expect);
+        } else {
+            assert!(ring
+                .iter()
+                .all(|&c| t.cells[c as usize].contains(&a) && t.cells[c as usize].contains(&b)));
+            let mut sorted = ring.to_vec();
+            sorted.sort_unstable();
+            sorted.dedup();
+            assert_eq!(sorted.len(), ring.len());
         }
         let closed = !t.edge_on_hull[e as usize];
         let pairs = if closed { ring.len() } else { ring.len() - 1 };
@@ -145,6 +153,8 @@ fn check_topology(t: &Triangulation, p: &[[f64; 3]]) {
             assert!(ring.len() >= 3);
         }
     }
+    // Every (cell, edge) incidence sits in exactly one ring.
+    assert_eq!(t.edge_ring.len(), 6 * nc);
     for vtx in 0..t.num_vertices {
         for &c in t.vertex_cells(vtx) {
             assert!(t.cells[c as usize].contains(&vtx));

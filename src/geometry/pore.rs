@@ -138,6 +138,8 @@ pub struct FaceArrays {
 /// Per-edge arrays (indexed by edge id).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EdgeArrays {
+    /// Centre distance |P_i − P_j|.
+    pub length: Vec<f64>,
     /// Surface gap |P_i − P_j| − R_i − R_j (negative: overlap).
     pub gap: Vec<f64>,
     pub eligible: Vec<bool>,
@@ -241,6 +243,7 @@ impl PoreNetwork {
                 eligible: vec![true; nf],
             },
             edges: EdgeArrays {
+                length: vec![0.0; ne],
                 gap: vec![0.0; ne],
                 eligible: vec![true; ne],
             },
@@ -298,11 +301,35 @@ impl PoreNetwork {
         check_len("radii", nv, radius.len())?;
         let mut rep = RefreshReport::default();
         let t = &self.topo;
+        // Edges first, then faces, then cells: each length and face area is computed once and
+        // read by the (five or so) cells sharing it.
+        let e = &mut self.edges;
+        for (ei, &[a, b]) in t.edges.iter().enumerate() {
+            let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
+            e.length[ei] = d;
+            e.gap[ei] = d - radius[a as usize] - radius[b as usize];
+        }
+        let f = &mut self.faces;
+        for (fi, tri) in t.faces.iter().enumerate() {
+            let p = tri.map(|v| pos[v as usize].vec3());
+            let r = tri.map(|v| radius[v as usize]);
+            let h = formulas::face_hot(p, r);
+            f.area[fi] = h.area;
+            f.void_area[fi] = h.void_area;
+            f.throat_radius[fi] = h.throat_radius;
+            f.flags[fi] = h.flags;
+            rep.poke_through_faces += u32::from(h.flags & FACE_POKE_THROUGH != 0);
+        }
         let c = &mut self.cells;
         for (ci, w) in t.cells.iter().enumerate() {
             let p = w.map(|v| pos[v as usize].vec3());
             let r = w.map(|v| radius[v as usize]);
-            let h = formulas::cell_hot(p, r);
+            let l = t.cell_edges[ci].map(|ei| e.length[ei as usize]);
+            let face2 = t.cell_faces[ci].map(|fi| {
+                let a2 = 2.0 * f.area[fi as usize];
+                a2 * a2
+            });
+            let h = formulas::cell_hot_with(p, r, l, face2);
             c.volume[ci] = h.volume;
             c.grain_volume[ci] = h.grain_volume;
             c.pore_volume[ci] = h.pore_volume;
@@ -315,37 +342,23 @@ impl PoreNetwork {
             rep.clamped_cells += u32::from(h.flags & CELL_CLAMPED != 0);
             rep.overlap_cells += u32::from(h.flags & CELL_OVERLAP != 0);
         }
-        let f = &mut self.faces;
-        for (fi, tri) in t.faces.iter().enumerate() {
-            let p = tri.map(|v| pos[v as usize].vec3());
-            let r = tri.map(|v| radius[v as usize]);
-            let h = formulas::face_hot(p, r);
-            f.area[fi] = h.area;
-            f.void_area[fi] = h.void_area;
-            f.throat_radius[fi] = h.throat_radius;
-            f.flags[fi] = h.flags;
-            rep.poke_through_faces += u32::from(h.flags & FACE_POKE_THROUGH != 0);
-            let far = self.face_far[fi];
-            if far != NONE {
-                // Float filter on the stored circumsphere; the exact predicate decides near ties
-                // and for inverted or near-flat cells, whose circumcentre is unreliable.
-                let c0 = t.face_cells[fi][0] as usize;
-                let cc = Vec3::from(c.circumcentre[c0]);
-                let r2 = c.circumradius[c0] * c.circumradius[c0];
-                let d2 = (pos[far as usize].vec3() - cc).norm_squared();
-                let rel = (d2 - r2).abs() / r2;
-                let violated = if rel > 1e-6 && c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() {
-                    d2 < r2
-                } else {
-                    exact_violation(t, pos, c0, far)
-                };
-                rep.non_delaunay_faces += u32::from(violated);
+        for (fi, &far) in self.face_far.iter().enumerate() {
+            if far == NONE {
+                continue;
             }
-        }
-        let e = &mut self.edges;
-        for (ei, &[a, b]) in t.edges.iter().enumerate() {
-            let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
-            e.gap[ei] = d - radius[a as usize] - radius[b as usize];
+            // Float filter on the stored circumsphere; the exact predicate decides near ties and
+            // for inverted or near-flat cells, whose circumcentre is unreliable.
+            let c0 = t.face_cells[fi][0] as usize;
+            let cc = Vec3::from(c.circumcentre[c0]);
+            let r2 = c.circumradius[c0] * c.circumradius[c0];
+            let d2 = (pos[far as usize].vec3() - cc).norm_squared();
+            let rel = (d2 - r2).abs() / r2;
+            let violated = if rel > 1e-6 && c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() {
+                d2 < r2
+            } else {
+                exact_violation(t, pos, c0, far)
+            };
+            rep.non_delaunay_faces += u32::from(violated);
         }
         self.last = rep;
         Ok(rep)

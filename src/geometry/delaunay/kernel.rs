@@ -32,10 +32,16 @@ fn c3(p: [f64; 3]) -> Coord3D<f64> {
     }
 }
 
+#[derive(Clone, Copy)]
+pub struct Tet {
+    pub v: [u32; 4],
+    pub nb: [u32; 4],
+}
+
 pub struct Kernel<'a> {
     pts: &'a [[f64; 3]],
-    pub v: Vec<[u32; 4]>,
-    pub nb: Vec<[u32; 4]>,
+    /// Tet pool: vertices and neighbours side by side, since nearly every access needs both.
+    pub t: Vec<Tet>,
     /// Per tet: `epoch` = in the current cavity, `epoch + 1` = tested, not in conflict.
     mark: Vec<u32>,
     epoch: u32,
@@ -64,8 +70,7 @@ impl<'a> Kernel<'a> {
         let cap = 7 * pts.len() + 16;
         let mut k = Kernel {
             pts,
-            v: Vec::with_capacity(cap),
-            nb: Vec::with_capacity(cap),
+            t: Vec::with_capacity(cap),
             mark: Vec::with_capacity(cap),
             epoch: 0,
             free: Vec::new(),
@@ -81,8 +86,10 @@ impl<'a> Kernel<'a> {
         if k.orient(first) < 0.0 {
             first.swap(2, 3);
         }
-        k.v.push(first);
-        k.nb.push([1, 2, 3, 4]);
+        k.t.push(Tet {
+            v: first,
+            nb: [1, 2, 3, 4],
+        });
         for kk in 0..4 {
             let mut w = first;
             w[kk] = INF;
@@ -97,8 +104,7 @@ impl<'a> Kernel<'a> {
                     n[s] = 1 + j as u32;
                 }
             }
-            k.v.push(w);
-            k.nb.push(n);
+            k.t.push(Tet { v: w, nb: n });
         }
         k.mark.resize(5, 0);
         k
@@ -192,7 +198,7 @@ impl<'a> Kernel<'a> {
 
     fn conflicts(&self, t: u32, qi: u32) -> bool {
         let q = self.pts[qi as usize];
-        let v = self.v[t as usize];
+        let v = self.t[t as usize].v;
         match Self::inf_slot(&v) {
             None => self.in_sphere_sos(v, qi),
             Some(s) => {
@@ -202,8 +208,8 @@ impl<'a> Kernel<'a> {
                 } else if o < 0.0 {
                     false
                 } else {
-                    let f = self.nb[t as usize][s];
-                    self.in_sphere_sos(self.v[f as usize], qi)
+                    let f = self.t[t as usize].nb[s];
+                    self.in_sphere_sos(self.t[f as usize].v, qi)
                 }
             }
         }
@@ -214,20 +220,20 @@ impl<'a> Kernel<'a> {
     fn locate(&mut self, qi: u32) -> u32 {
         let q = self.pts[qi as usize];
         let mut t = self.hint;
-        if let Some(s) = Self::inf_slot(&self.v[t as usize]) {
-            t = self.nb[t as usize][s];
+        if let Some(s) = Self::inf_slot(&self.t[t as usize].v) {
+            t = self.t[t as usize].nb[s];
         }
         // A visibility walk with a random first face terminates with probability 1; the cap only
         // guards against a bug, falling back to a linear scan.
-        let max_steps = 4 * self.v.len() + 64;
+        let max_steps = 4 * self.t.len() + 64;
         for _ in 0..max_steps {
-            let v = self.v[t as usize];
+            let v = self.t[t as usize].v;
             let start = (self.next_rand() & 3) as usize;
             let mut next = None;
             for i in 0..4 {
                 let k = (start + i) & 3;
                 if self.orient_with(v, k, q) < 0.0 {
-                    next = Some(self.nb[t as usize][k]);
+                    next = Some(self.t[t as usize].nb[k]);
                     break;
                 }
             }
@@ -235,14 +241,14 @@ impl<'a> Kernel<'a> {
                 None => return t,
                 Some(u) => {
                     t = u;
-                    if self.v[t as usize].contains(&INF) {
+                    if self.t[t as usize].v.contains(&INF) {
                         return t;
                     }
                 }
             }
         }
-        (0..self.v.len() as u32)
-            .find(|&t| self.v[t as usize][0] != DEAD && self.conflicts(t, qi))
+        (0..self.t.len() as u32)
+            .find(|&t| self.t[t as usize].v[0] != DEAD && self.conflicts(t, qi))
             .unwrap_or(self.hint)
     }
 
@@ -250,10 +256,12 @@ impl<'a> Kernel<'a> {
         if let Some(t) = self.free.pop() {
             t
         } else {
-            self.v.push([DEAD; 4]);
-            self.nb.push([DEAD; 4]);
+            self.t.push(Tet {
+                v: [DEAD; 4],
+                nb: [DEAD; 4],
+            });
             self.mark.push(0);
-            (self.v.len() - 1) as u32
+            (self.t.len() - 1) as u32
         }
     }
 
@@ -281,7 +289,7 @@ impl<'a> Kernel<'a> {
         while let Some(t) = self.stack.pop() {
             self.cavity.push(t);
             for k in 0..4u8 {
-                let u = self.nb[t as usize][k as usize];
+                let u = self.t[t as usize].nb[k as usize];
                 let m = self.mark[u as usize];
                 if m == ein {
                     continue;
@@ -310,16 +318,16 @@ impl<'a> Kernel<'a> {
             let (t, k) = self.boundary[bi];
             let k = k as usize;
             let nt = self.alloc();
-            let mut w = self.v[t as usize];
+            let mut w = self.t[t as usize].v;
             w[k] = pi;
-            let outer = self.nb[t as usize][k];
-            self.v[nt as usize] = w;
+            let outer = self.t[t as usize].nb[k];
+            self.t[nt as usize].v = w;
             let mut n = [DEAD; 4];
             n[k] = outer;
-            self.nb[nt as usize] = n;
+            self.t[nt as usize].nb = n;
             self.mark[nt as usize] = 0;
-            if let Some(j) = self.nb[outer as usize].iter().position(|&x| x == t) {
-                self.nb[outer as usize][j] = nt;
+            if let Some(j) = self.t[outer as usize].nb.iter().position(|&x| x == t) {
+                self.t[outer as usize].nb[j] = nt;
             }
             for j in 0..4 {
                 if j == k {
@@ -349,8 +357,8 @@ impl<'a> Kernel<'a> {
                         break;
                     }
                     if kk == key && ot != DEAD {
-                        self.nb[nt as usize][j] = ot;
-                        self.nb[ot as usize][oj as usize] = nt;
+                        self.t[nt as usize].nb[j] = ot;
+                        self.t[ot as usize].nb[oj as usize] = nt;
                         // Keep the key (probe chains stay intact) but mark it consumed.
                         self.table[h].1 = DEAD;
                         paired += 1;
@@ -373,7 +381,7 @@ impl<'a> Kernel<'a> {
         }
         for ci in 0..self.cavity.len() {
             let t = self.cavity[ci];
-            self.v[t as usize] = [DEAD; 4];
+            self.t[t as usize].v = [DEAD; 4];
             self.free.push(t);
         }
         self.hint = self
@@ -381,15 +389,15 @@ impl<'a> Kernel<'a> {
             .iter()
             .rev()
             .copied()
-            .find(|&t| !self.v[t as usize].contains(&INF))
+            .find(|&t| !self.t[t as usize].v.contains(&INF))
             .unwrap_or(self.new_tets[self.new_tets.len() - 1]);
         Ok(())
     }
 
     /// Live finite tets and their (kernel-numbered) neighbours.
     pub fn finite_tets(&self) -> impl Iterator<Item = u32> + '_ {
-        (0..self.v.len() as u32).filter(move |&t| {
-            let v = &self.v[t as usize];
+        (0..self.t.len() as u32).filter(move |&t| {
+            let v = &self.t[t as usize].v;
             v[0] != DEAD && !v.contains(&INF)
         })
     }

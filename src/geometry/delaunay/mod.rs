@@ -115,9 +115,14 @@ impl Triangulation {
         }
         check_duplicates(pts)?;
         let order = sort::insertion_order(pts);
-        let first = initial_tet(pts, &order)?;
+        Self::build_in_order(pts, &order)
+    }
+
+    /// Bowyer–Watson over validated points in the given insertion order (a permutation).
+    fn build_in_order(pts: &[[f64; 3]], order: &[u32]) -> Result<Self, DelaunayError> {
+        let first = initial_tet(pts, order)?;
         let mut k = kernel::Kernel::new(pts, first);
-        for &i in &order {
+        for &i in order {
             if !first.contains(&i) {
                 k.insert(i)?;
             }
@@ -241,4 +246,36 @@ fn initial_tet(pts: &[[f64; 3]], order: &[u32]) -> Result<[u32; 4], DelaunayErro
         .find(|&&d| d != c && orient3d(c3(a), c3(b), c3(c), c3(d)) != 0.0)
         .ok_or(DelaunayError::Coplanar)?;
     Ok([a, b, c, d])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Symbolic perturbation makes the triangulation of cospherical sets a function of the point
+    /// indices alone: any insertion order gives the same cells.
+    #[test]
+    fn lattice_result_does_not_depend_on_insertion_order() {
+        let mut pts = Vec::new();
+        for i in 0..6 {
+            for j in 0..5 {
+                for k in 0..4 {
+                    pts.push([i as f64, j as f64, k as f64]);
+                }
+            }
+        }
+        let a = Triangulation::build(&pts).unwrap();
+        let n = pts.len() as u32;
+        let reversed: Vec<u32> = (0..n).rev().collect();
+        // A scrambled order: i ↦ 37 i mod 120 is a permutation since gcd(37, 120) = 1.
+        let scrambled: Vec<u32> = (0..n).map(|i| (i * 37) % n).collect();
+        let mut check = scrambled.clone();
+        check.sort_unstable();
+        assert!(check.iter().enumerate().all(|(i, &v)| v == i as u32));
+        for order in [reversed, scrambled] {
+            let b = Triangulation::build_in_order(&pts, &order).unwrap();
+            assert_eq!(a, b);
+        }
+        assert_eq!(a.num_cells(), 6 * 5 * 4 * 3);
+    }
 }

@@ -53,7 +53,7 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     let mut keyed: Vec<(u128, u32)> = k
         .finite_tets()
         .map(|t| {
-            let mut s = k.v[t as usize];
+            let mut s = k.t[t as usize].v;
             let _ = sort4_parity(&mut s);
             let key = (u128::from(s[0]) << 96)
                 | (u128::from(s[1]) << 64)
@@ -63,11 +63,11 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         })
         .collect();
     keyed.sort_unstable();
-    let mut map = vec![NONE; k.v.len()];
+    let mut map = vec![NONE; k.t.len()];
     let mut cells = Vec::with_capacity(keyed.len());
     for (c, &(_, t)) in keyed.iter().enumerate() {
         map[t as usize] = c as u32;
-        let mut w = k.v[t as usize];
+        let mut w = k.t[t as usize].v;
         if sort4_parity(&mut w) {
             w.swap(2, 3);
         }
@@ -78,13 +78,13 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     // 2. Neighbours, remapped; infinite and dead tets map to NONE.
     let mut cell_neighbors = vec![[NONE; 4]; nc];
     for (c, &(_, t)) in keyed.iter().enumerate() {
-        let kv = k.v[t as usize];
+        let kv = k.t[t as usize].v;
         for j in 0..4 {
             let i = kv
                 .iter()
                 .position(|&x| x == cells[c][j])
                 .ok_or_else(|| DelaunayError::Internal("cell vertex lost in renumbering".into()))?;
-            cell_neighbors[c][j] = map[k.nb[t as usize][i] as usize];
+            cell_neighbors[c][j] = map[k.t[t as usize].nb[i] as usize];
         }
     }
     drop(map);
@@ -130,7 +130,11 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     let mut edge_count: Vec<u32> = Vec::with_capacity(nc + n as usize);
     let mut cell_edges = vec![[NONE; 6]; nc];
     let mut fbuf: Vec<(u64, u32, u8)> = Vec::new();
-    let mut ebuf: Vec<(u32, u32, u8)> = Vec::new();
+    // Unique edge partners b > a of the current vertex, with their first (lowest) cell and
+    // cell count; `slot_of[b]` indexes that list while vertex `a` is processed (stamped by a).
+    let mut ebuf: Vec<(u32, u32, u32)> = Vec::new();
+    let mut stamp = vec![NONE; n as usize];
+    let mut slot_of = vec![0u32; n as usize];
     for a in 0..n {
         fbuf.clear();
         ebuf.clear();
@@ -139,9 +143,14 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         for &c in &vertex_cell_list[lo..hi] {
             let w = cells[c as usize];
             let ia = w.iter().position(|&x| x == a).unwrap_or(0);
-            for (ib, &b) in w.iter().enumerate() {
+            for &b in &w {
                 if b > a {
-                    ebuf.push((b, c, EDGE_OF_SLOTS[ia][ib]));
+                    if stamp[b as usize] != a {
+                        stamp[b as usize] = a;
+                        slot_of[b as usize] = ebuf.len() as u32;
+                        ebuf.push((b, c, 0));
+                    }
+                    ebuf[slot_of[b as usize] as usize].2 += 1;
                 }
             }
             for (j, &u) in cell_neighbors[c as usize].iter().enumerate() {
@@ -166,7 +175,7 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
                 fbuf.push(((u64::from(b) << 32) | u64::from(d), c, j as u8));
             }
         }
-        fbuf.sort_unstable();
+        insertion_sort_by_key(&mut fbuf, |e| e.0);
         for &(key, c, j) in &fbuf {
             let f = faces.len() as u32;
             let tri = [a, (key >> 32) as u32, key as u32];
@@ -182,16 +191,22 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
                 cell_faces[u as usize][back] = f;
             }
         }
-        ebuf.sort_unstable();
-        for &(b, c, le) in &ebuf {
-            if edges.last() != Some(&[a, b]) {
-                edges.push([a, b]);
-                edge_first_cell.push(c);
-                edge_count.push(0);
+        insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
+        let first_edge = edges.len() as u32;
+        for (i, &(b, c, count)) in ebuf.iter().enumerate() {
+            edges.push([a, b]);
+            edge_first_cell.push(c);
+            edge_count.push(count);
+            slot_of[b as usize] = first_edge + i as u32;
+        }
+        for &c in &vertex_cell_list[lo..hi] {
+            let w = cells[c as usize];
+            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
+            for (ib, &b) in w.iter().enumerate() {
+                if b > a {
+                    cell_edges[c as usize][EDGE_OF_SLOTS[ia][ib] as usize] = slot_of[b as usize];
+                }
             }
-            let e = edges.len() - 1;
-            edge_count[e] += 1;
-            cell_edges[c as usize][le as usize] = e as u32;
         }
     }
 
@@ -267,6 +282,21 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         vertex_cell_list,
         vertex_on_hull,
     })
+}
+
+/// Sorts a short slice by a unique integer key. Per-vertex lists hold a few dozen entries,
+/// where this beats the general-purpose sort by a wide margin.
+fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let kx = key(&x);
+        let mut j = i;
+        while j > 0 && key(&v[j - 1]) > kx {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
 }
 
 /// Next (`forward`) or previous cell around edge (a, b) from cell `c`.

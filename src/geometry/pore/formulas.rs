@@ -129,34 +129,41 @@ pub fn circumcentre(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> (Vec3, f64) {
     (a + num / (2.0 * det), det)
 }
 
+/// Local vertex slots of the face opposite each slot.
+const OPP: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+
 /// Hot cell geometry. `p` are the cell's vertex positions in stored (positive) order, `r` radii.
-#[inline]
 pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
+    let l = crate::geometry::delaunay::LOCAL_EDGES.map(|[i, j]| (p[j] - p[i]).norm());
+    let face2 = OPP.map(|o| {
+        (p[o[1]] - p[o[0]])
+            .cross(&(p[o[2]] - p[o[0]]))
+            .norm_squared()
+    });
+    cell_hot_with(p, r, l, face2)
+}
+
+/// [`cell_hot`] with the edge lengths `l` (in `LOCAL_EDGES` order) and `face2[k]` = (2 × area of
+/// the face opposite slot k)² supplied by the caller, who computes each edge and face once per
+/// refresh instead of once per incident cell.
+#[inline]
+pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) -> CellHot {
     let (cc, det) = circumcentre(p[0], p[1], p[2], p[3]);
     // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
     let v6 = -det;
     let mut flags = 0u8;
     let mut inverted = v6 <= 0.0;
-    let e = [
-        p[1] - p[0],
-        p[2] - p[0],
-        p[3] - p[0],
-        p[2] - p[1],
-        p[3] - p[1],
-        p[3] - p[2],
-    ];
-    let l2 = e.map(|v| v.norm_squared());
-    let lmax2 = l2.iter().fold(0.0f64, |m, &x| m.max(x));
+    let lmax = l.iter().fold(0.0f64, |m, &x| m.max(x));
     // Near-flat: let the exact predicate decide the sign (the float det may round either way).
-    if v6.abs() <= 1e-12 * lmax2 * lmax2.sqrt() {
+    if v6.abs() <= 1e-12 * lmax * lmax * lmax {
         inverted = orient_exact(p) <= 0.0;
     }
     if inverted {
         flags |= CELL_INVERTED;
     }
     let n = v6.abs();
-    let l = l2.map(f64::sqrt);
-    // Edge index of the pair (i, j), i < j, in the order of `e`.
+    let l2 = l.map(|x| x * x);
+    // Edge index of the pair (i, j), i < j, in LOCAL_EDGES order.
     const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
     for (k, pair) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
         if l[k] < (r[pair[0]] + r[pair[1]]) * (1.0 - OVERLAP_TOLERANCE) {
@@ -167,29 +174,26 @@ pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
     // D = |x||y||z| + (x·y)|z| + (x·z)|y| + (y·z)|x|, dot products from the law of cosines.
     let mut dv = [0.0f64; 4];
     for (v, d) in dv.iter_mut().enumerate() {
-        let o: [usize; 3] = match v {
-            0 => [1, 2, 3],
-            1 => [0, 2, 3],
-            2 => [0, 1, 3],
-            _ => [0, 1, 2],
-        };
-        let (lx, ly, lz) = (l[EI[v][o[0]]], l[EI[v][o[1]]], l[EI[v][o[2]]]);
-        let (l2x, l2y, l2z) = (l2[EI[v][o[0]]], l2[EI[v][o[1]]], l2[EI[v][o[2]]]);
-        let xy = 0.5 * (l2x + l2y - l2[EI[o[0]][o[1]]]);
-        let xz = 0.5 * (l2x + l2z - l2[EI[o[0]][o[2]]]);
-        let yz = 0.5 * (l2y + l2z - l2[EI[o[1]][o[2]]]);
-        *d = lx * ly * lz + xy * lz + xz * ly + yz * lx;
+        let o = OPP[v];
+        let (ex, ey, ez) = (EI[v][o[0]], EI[v][o[1]], EI[v][o[2]]);
+        let xy = 0.5 * (l2[ex] + l2[ey] - l2[EI[o[0]][o[1]]]);
+        let xz = 0.5 * (l2[ex] + l2[ez] - l2[EI[o[0]][o[2]]]);
+        let yz = 0.5 * (l2[ey] + l2[ez] - l2[EI[o[1]][o[2]]]);
+        *d = l[ex] * l[ey] * l[ez] + xy * l[ez] + xz * l[ey] + yz * l[ex];
     }
     let grain_volume = if r[0] == r[1] && r[1] == r[2] && r[2] == r[3] {
         // Σ Ω_v / 2 = arg Π_v (D_v + iN), in [0, π) because the solid angles of a tet sum to
-        // less than 2π: one atan2 instead of four. Each factor is scaled by 1/(|D|+N) to keep
-        // the product in range; positive scaling does not change the argument.
+        // less than 2π: one atan2 instead of four. Every factor is scaled by 1/lmax³ (a positive
+        // scale does not change the argument) to keep the product of four cubes in range.
+        let s = if lmax > 0.0 {
+            1.0 / (lmax * lmax * lmax)
+        } else {
+            1.0
+        };
         let (mut re, mut im) = (1.0f64, 0.0f64);
+        let fi = n * s;
         for &d in &dv {
-            let m = d.abs() + n;
-            // m = 0 only for coincident vertices; leave the product unscaled then.
-            let s = if m > 0.0 { 1.0 / m } else { 1.0 };
-            let (fr, fi) = (d * s, n * s);
+            let fr = d * s;
             let nr = re * fr - im * fi;
             let ni = re * fi + im * fr;
             re = nr;
@@ -216,31 +220,24 @@ pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
     // Poke-through: the distance from vertex v to the opposite triangle is at least the height
     // h_v = 6V / (2 A_opp); only when h_v < R_v is the exact triangle distance needed.
     for v in 0..4 {
-        let o: [usize; 3] = match v {
-            0 => [1, 2, 3],
-            1 => [0, 2, 3],
-            2 => [0, 1, 3],
-            _ => [0, 1, 2],
-        };
-        let cr = (p[o[1]] - p[o[0]]).cross(&(p[o[2]] - p[o[0]]));
-        if n * n < r[v] * r[v] * cr.norm_squared()
+        let o = OPP[v];
+        if n * n < r[v] * r[v] * face2[v]
             && point_triangle_distance(p[v], p[o[0]], p[o[1]], p[o[2]]) < r[v]
         {
             flags |= CELL_POKE_THROUGH;
         }
     }
+    // The circumcentre is equidistant from the four centres, so the clearance there is
+    // R_circ − max R_v.
     let circumradius = (cc - p[0]).norm();
-    let mut pore_radius = f64::INFINITY;
-    for v in 0..4 {
-        pore_radius = pore_radius.min((cc - p[v]).norm() - r[v]);
-    }
+    let rmax = r[0].max(r[1]).max(r[2]).max(r[3]);
     CellHot {
         volume,
         grain_volume,
         pore_volume,
         circumcentre: cc,
         circumradius,
-        pore_radius,
+        pore_radius: circumradius - rmax,
         flags,
     }
 }
