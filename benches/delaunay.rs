@@ -2,7 +2,9 @@
 //!
 //! Run: `cargo bench --bench delaunay` (release profile, one thread). Packing: equal spheres
 //! (R = 1) on an FCC lattice dilated to solid fraction 0.55, each centre jittered uniformly by up
-//! to the clearance so grains never overlap (seeded ChaCha8), input order shuffled.
+//! to the clearance so grains never overlap (seeded ChaCha8). Ids are shuffled (worst case for
+//! memory locality: canonical cell numbering follows the ids) and, for 5 000, also left in
+//! generation (lattice) order.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -15,7 +17,7 @@ fn unif(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// `n` centres of radius-1 spheres at solid fraction `phi` (≤ 0.74), seeded.
-fn packing(n: usize, phi: f64, seed: u64) -> Vec<[f64; 3]> {
+fn packing(n: usize, phi: f64, seed: u64, shuffle: bool) -> Vec<[f64; 3]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let s = libm::cbrt(0.740_480_489_693_061 / phi);
     let a = 2.0 * 2f64.sqrt() * s; // cubic FCC cell edge: nearest neighbours at 2s
@@ -43,7 +45,8 @@ fn packing(n: usize, phi: f64, seed: u64) -> Vec<[f64; 3]> {
         }
     }
     pts.truncate(n);
-    for i in (1..pts.len()).rev() {
+    let last = if shuffle { pts.len() } else { 0 };
+    for i in (1..last).rev() {
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;
         pts.swap(i, j);
     }
@@ -56,8 +59,12 @@ fn stats(mut t: Vec<f64>) -> (f64, f64, f64) {
 }
 
 fn main() {
-    for &(n, reps) in &[(5_000usize, 30usize), (100_000, 5)] {
-        let pts = packing(n, 0.55, 42);
+    for &(n, reps, shuffle) in &[
+        (5_000usize, 30usize, true),
+        (5_000, 30, false),
+        (100_000, 5, true),
+    ] {
+        let pts = packing(n, 0.55, 42, shuffle);
         let mut times = Vec::new();
         let mut cells = 0;
         for _ in 0..reps {
@@ -69,14 +76,15 @@ fn main() {
         }
         let (lo, med, hi) = stats(times);
         println!(
-            "delaunay build  n={n:>6}: {cells:>7} cells  min {:.2} ms  median {:.2} ms  max {:.2} ms",
+            "delaunay build  n={n:>6} ({}): {cells:>7} cells  min {:.2} ms  median {:.2} ms  max {:.2} ms",
+            if shuffle { "shuffled ids " } else { "lattice order" },
             lo * 1e3,
             med * 1e3,
             hi * 1e3
         );
     }
 
-    let pts = packing(5_000, 0.55, 42);
+    let pts = packing(5_000, 0.55, 42, true);
     let radius = vec![1.0; pts.len()];
     let tri = Triangulation::build(&pts).expect("packing triangulates");
     let mut net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
