@@ -38,6 +38,66 @@ pub struct Tet {
     pub nb: [u32; 4],
 }
 
+/// Shewchuk's first-stage relative error bound of `insphere`, (16 + 224ε)ε.
+const ISPERRBOUND_A: f64 = (16.0 + 224.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+/// Static bound on the permanent of the insphere determinant when every coordinate difference
+/// is at most M in magnitude: 4 lifts ≤ 3M² times 3 terms ≤ 2M²·M, i.e. 72 M⁵; 1 % margin for
+/// the rounding of the computed permanent.
+const INSPHERE_STATIC: f64 = 72.0 * 1.01 * ISPERRBOUND_A;
+
+/// `insphere(a, b, c, d, e)` with the sign of `robust::insphere`, cheaper in the common case:
+/// the same first-stage determinant (same operations, same order), but certified by a static
+/// bound 72·M⁵·errA instead of Shewchuk's computed permanent; when that bound cannot certify
+/// the sign (near-cospherical points, or |M| outside [1e-50, 1e50] where M⁵ could under- or
+/// overflow) the exact adaptive predicate decides. So the sign is always the exact one.
+#[inline(always)]
+pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> f64 {
+    let aex = a[0] - e[0];
+    let bex = b[0] - e[0];
+    let cex = c[0] - e[0];
+    let dex = d[0] - e[0];
+    let aey = a[1] - e[1];
+    let bey = b[1] - e[1];
+    let cey = c[1] - e[1];
+    let dey = d[1] - e[1];
+    let aez = a[2] - e[2];
+    let bez = b[2] - e[2];
+    let cez = c[2] - e[2];
+    let dez = d[2] - e[2];
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    // Plain compare-and-select max (inputs are finite, so f64::max's NaN handling is not needed).
+    let mx = |a: f64, b: f64| if a > b { a } else { b };
+    let m = mx(
+        mx(
+            mx(mx(aex.abs(), bex.abs()), mx(cex.abs(), dex.abs())),
+            mx(mx(aey.abs(), bey.abs()), mx(cey.abs(), dey.abs())),
+        ),
+        mx(mx(aez.abs(), bez.abs()), mx(cez.abs(), dez.abs())),
+    );
+    if m > 1e-50 && m < 1e50 {
+        let m2 = m * m;
+        let bound = INSPHERE_STATIC * (m2 * m2 * m);
+        if det > bound || -det > bound {
+            return det;
+        }
+    }
+    insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
+}
+
 pub struct Kernel<'a> {
     pts: &'a [[f64; 3]],
     /// Tet pool: vertices and neighbours side by side, since nearly every access needs both.
@@ -172,13 +232,8 @@ impl<'a> Kernel<'a> {
     /// index first reproduces TetGen's cell counts on lattices.
     fn in_sphere_sos(&self, t: [u32; 4], qi: u32) -> bool {
         let q = self.pts[qi as usize];
-        let s = insphere(
-            self.p(t[0]),
-            self.p(t[1]),
-            self.p(t[2]),
-            self.p(t[3]),
-            c3(q),
-        );
+        let pt = |i: u32| self.pts[i as usize];
+        let s = insphere_filtered(pt(t[0]), pt(t[1]), pt(t[2]), pt(t[3]), q);
         if s != 0.0 {
             return s > 0.0;
         }
@@ -400,5 +455,65 @@ impl<'a> Kernel<'a> {
             let v = &self.t[t as usize].v;
             v[0] != DEAD && !v.contains(&INF)
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(p: [f64; 3]) -> Coord3D<f64> {
+        c3(p)
+    }
+
+    /// The filtered predicate has the exact sign on random, near-cospherical and exactly
+    /// cospherical configurations, at several scales.
+    #[test]
+    fn filtered_insphere_has_the_exact_sign() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut tested = 0;
+        for scale in [1e-30, 1e-3, 1.0, 1e4, 1e40] {
+            for k in 0..4000 {
+                // Points on the unit sphere (cospherical up to rounding), e perturbed by a tiny
+                // radial amount for k % 3 == 1, exactly on a lattice sphere for k % 3 == 2.
+                let mut pts = [[0.0f64; 3]; 5];
+                for p in pts.iter_mut() {
+                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
+                    let s = (1.0 - u * u).sqrt();
+                    *p = [
+                        scale * s * libm::cos(v),
+                        scale * s * libm::sin(v),
+                        scale * u,
+                    ];
+                }
+                if k % 3 == 1 {
+                    let f = 1.0 + (next() - 0.5) * 1e-14;
+                    pts[4] = pts[4].map(|x| x * f);
+                } else if k % 3 == 2 {
+                    pts = [
+                        [1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0],
+                        [0.0, 0.0, 1.0],
+                        [-1.0, 0.0, 0.0],
+                        [0.0, -1.0, 0.0],
+                    ];
+                    pts = pts.map(|p| p.map(|x| x * scale));
+                }
+                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
+                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
+                assert_eq!(
+                    exact.signum() as i32 * i32::from(exact != 0.0),
+                    fast.signum() as i32 * i32::from(fast != 0.0)
+                );
+                tested += 1;
+            }
+        }
+        assert_eq!(tested, 20_000);
     }
 }

@@ -30,19 +30,6 @@ fn sort4_parity(v: &mut [u32; 4]) -> bool {
     odd
 }
 
-/// Parity (odd = true) of the permutation taking slot order 0..4 to `p`.
-fn perm_odd(p: [usize; 4]) -> bool {
-    let mut odd = false;
-    for i in 0..4 {
-        for j in i + 1..4 {
-            if p[i] > p[j] {
-                odd = !odd;
-            }
-        }
-    }
-    odd
-}
-
 /// Local edge index of the slot pair (i, j), in `LOCAL_EDGES` order (diagonal unused).
 const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [2, 4, 5, 6]];
 
@@ -50,6 +37,8 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     let n = pts.len() as u32;
     // 1. Canonical cells: sorted vertex tuple as key (packed into a u128 so the sort compares
     //    integers); the stored tuple keeps the positive orientation.
+    //    Counting sort on the lowest vertex, then a short insertion sort per bucket (about six
+    //    cells share a lowest vertex): linear time instead of one large comparison sort.
     let mut keyed: Vec<(u128, u32)> = k
         .finite_tets()
         .map(|t| {
@@ -62,7 +51,35 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
             (key, t)
         })
         .collect();
-    keyed.sort_unstable();
+    {
+        let mut start = vec![0u32; n as usize + 1];
+        for &(key, _) in &keyed {
+            start[(key >> 96) as usize + 1] += 1;
+        }
+        for i in 0..n as usize {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut bucketed = vec![(0u128, 0u32); keyed.len()];
+        for &(key, t) in &keyed {
+            let slot = &mut fill[(key >> 96) as usize];
+            bucketed[*slot as usize] = (key, t);
+            *slot += 1;
+        }
+        for a in 0..n as usize {
+            let bucket = &mut bucketed[start[a] as usize..start[a + 1] as usize];
+            for i in 1..bucket.len() {
+                let x = bucket[i];
+                let mut j = i;
+                while j > 0 && bucket[j - 1].0 > x.0 {
+                    bucket[j] = bucket[j - 1];
+                    j -= 1;
+                }
+                bucket[j] = x;
+            }
+        }
+        keyed = bucketed;
+    }
     let mut map = vec![NONE; k.t.len()];
     let mut cells = Vec::with_capacity(keyed.len());
     for (c, &(_, t)) in keyed.iter().enumerate() {
@@ -308,24 +325,59 @@ fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: b
     let w = cells[c as usize];
     let ia = w.iter().position(|&v| v == a).unwrap_or(0);
     let ib = w.iter().position(|&v| v == b).unwrap_or(1);
-    let mut rest = [0usize; 2];
-    let mut m = 0;
-    for s in 0..4 {
-        if s != ia && s != ib {
-            rest[m] = s;
-            m += 1;
-        }
-    }
-    let (ix, iy) = if perm_odd([ia, ib, rest[0], rest[1]]) {
-        (rest[1], rest[0])
-    } else {
-        (rest[0], rest[1])
-    };
+    let (ix, iy) = RING_SLOTS[ia][ib];
     if forward {
-        nbs[c as usize][iy]
+        nbs[c as usize][iy as usize]
     } else {
-        nbs[c as usize][ix]
+        nbs[c as usize][ix as usize]
     }
+}
+
+/// `RING_SLOTS[ia][ib] = (ix, iy)`: the other two slots ordered so that (ia, ib, ix, iy) is an
+/// even permutation (the parity depends only on ia and ib, so it is tabulated once).
+const RING_SLOTS: [[(u8, u8); 4]; 4] = ring_slots();
+
+const fn ring_slots() -> [[(u8, u8); 4]; 4] {
+    let mut t = [[(0u8, 0u8); 4]; 4];
+    let mut ia = 0;
+    while ia < 4 {
+        let mut ib = 0;
+        while ib < 4 {
+            if ia != ib {
+                let mut rest = [0usize; 2];
+                let mut m = 0;
+                let mut s = 0;
+                while s < 4 {
+                    if s != ia && s != ib {
+                        rest[m] = s;
+                        m += 1;
+                    }
+                    s += 1;
+                }
+                let p = [ia, ib, rest[0], rest[1]];
+                let mut odd = false;
+                let mut i = 0;
+                while i < 4 {
+                    let mut j = i + 1;
+                    while j < 4 {
+                        if p[i] > p[j] {
+                            odd = !odd;
+                        }
+                        j += 1;
+                    }
+                    i += 1;
+                }
+                t[ia][ib] = if odd {
+                    (rest[1] as u8, rest[0] as u8)
+                } else {
+                    (rest[0] as u8, rest[1] as u8)
+                };
+            }
+            ib += 1;
+        }
+        ia += 1;
+    }
+    t
 }
 
 /// Whether interior face `f` is locally non-Delaunay for the points `pts`: the far vertex of one
