@@ -481,3 +481,27 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
+
+/// Large inputs (run with `cargo test --release --test delaunay -- --ignored`): a 50³ grid
+/// (125 000 cospherical-rich points, 6 cells per lattice cube under SoS) and 100 000 random
+/// points, both checked for flat cells, local Delaunay on every face and exact volume.
+#[test]
+#[ignore]
+fn large_grid_and_random_cloud() {
+    let g = grid(50);
+    let t = Triangulation::build(&g).unwrap();
+    assert_eq!(t.num_cells(), 6 * 49 * 49 * 49);
+    assert!(t.cells.iter().all(|&c| vol6(&g, c) != 0.0));
+    check_local_delaunay(&t, &g);
+    assert_eq!(total_volume(&t, &g), (49.0f64).powi(3));
+    check_topology(&t, &g);
+
+    let mut p = random_points(100_000, 42);
+    for i in 0..8 {
+        p.push([(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]);
+    }
+    let t = Triangulation::build(&p).unwrap();
+    check_local_delaunay(&t, &p);
+    assert!((total_volume(&t, &p) - 1.0).abs() < 1e-10);
+    check_topology(&t, &p);
+}

@@ -6,8 +6,14 @@
 //! so every id is a pure function of the input points and their order: replayable and stable.
 //!
 //! Degenerate inputs (lattices, cospherical and coplanar sets, coplanar hull faces) produce a
-//! valid Delaunay triangulation with no zero-volume cell; which of the equally valid
-//! triangulations of a cospherical set is returned depends only on the input order.
+//! valid Delaunay triangulation with no zero-volume cell. Ties (five or more cospherical
+//! points) are broken by symbolic perturbation by point index, so which of the equally valid
+//! triangulations is returned depends only on the points and their indices, not on the
+//! internal insertion order (lower index first reproduces TetGen's counts on lattices:
+//! 6 cells per cube of a simple-cubic grid).
+//!
+//! Duplicate points are rejected ([`DelaunayError::Duplicate`]); near-duplicates are legal
+//! input and handled exactly, though they make slivers.
 //!
 //! ```
 //! use wetgran::geometry::delaunay::Triangulation;
