@@ -120,6 +120,14 @@ pub struct Kernel<'a> {
     new_tets: Vec<u32>,
 }
 
+/// `OTHER_TWO[j][k]`: the two slots other than j and k (j ≠ k).
+const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
+    [[0, 0], [2, 3], [1, 3], [1, 2]],
+    [[2, 3], [0, 0], [0, 3], [0, 2]],
+    [[1, 3], [0, 3], [0, 0], [0, 1]],
+    [[1, 2], [0, 2], [0, 1], [0, 0]],
+];
+
 /// Empty slot of the link table (a real key has a < b, so it never equals this).
 const EMPTY: u64 = u64::MAX;
 
@@ -389,14 +397,8 @@ impl<'a> Kernel<'a> {
                     continue;
                 }
                 // Face opposite slot j contains q and the two vertices at the other slots.
-                let mut e = [0u32; 2];
-                let mut m = 0;
-                for (s, &ws) in w.iter().enumerate() {
-                    if s != j && s != k {
-                        e[m] = ws;
-                        m += 1;
-                    }
-                }
+                let [s0, s1] = OTHER_TWO[j][k];
+                let e = [w[s0 as usize], w[s1 as usize]];
                 let (a, b) = if e[0] < e[1] {
                     (e[0], e[1])
                 } else {
