@@ -392,12 +392,12 @@ impl<'a> Kernel<'a> {
             if let Some(j) = self.t[outer as usize].nb.iter().position(|&x| x == t) {
                 self.t[outer as usize].nb[j] = nt;
             }
-            for j in 0..4 {
+            for (j, others) in OTHER_TWO.iter().enumerate() {
                 if j == k {
                     continue;
                 }
                 // Face opposite slot j contains q and the two vertices at the other slots.
-                let [s0, s1] = OTHER_TWO[j][k];
+                let [s0, s1] = others[k];
                 let e = [w[s0 as usize], w[s1 as usize]];
                 let (a, b) = if e[0] < e[1] {
                     (e[0], e[1])
