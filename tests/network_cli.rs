@@ -133,6 +133,7 @@ fn lattice_end_to_end_with_independent_readback() {
     assert!((js["hull_volume"].as_f64().unwrap() - hull).abs() < 1e-10);
     assert!((js["grain_volume_in_hull"].as_f64().unwrap() - grains).abs() < 1e-10);
     assert!((js["total_pore_volume"].as_f64().unwrap() - (hull - grains)).abs() < 1e-10);
+    assert!((js["unclamped_pore_volume"].as_f64().unwrap() - (hull - grains)).abs() < 1e-10);
     assert_eq!(js["flagged_cells"]["degenerate"], 0);
     assert!(js["timing_s"]["triangulate"].as_f64().unwrap() >= 0.0);
 

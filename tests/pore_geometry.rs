@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use wetgran::geometry::delaunay::LOCAL_EDGES;
 use wetgran::geometry::pore::{
-    formulas, PoreNetwork, WallExclusion, WallPlane, CELL_INVERTED, CELL_POKE_THROUGH,
+    formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED, CELL_POKE_THROUGH,
 };
 use wetgran::math::Vec3;
 
@@ -234,10 +234,25 @@ fn volume_balance_on_a_jittered_packing() {
             assert!(close(g[v], 4.0 * PI / 3.0, 1e-12));
         }
     }
-    let unclamped: f64 = net.total_cell_volume() - net.total_grain_volume();
-    let clamped_any = net.cells().flags.iter().any(|&f| f & 4 != 0);
-    if !clamped_any {
-        assert!(close(net.total_pore_volume(), unclamped, 1e-12));
+    // Clamping: exactly the cells whose sectors exceed the tet, with pore volume 0.
+    let c = net.cells();
+    let clamped = c.flags.iter().filter(|&&f| f & CELL_CLAMPED != 0).count();
+    assert!(
+        clamped > 0,
+        "this packing has slivers; the clamped branch must be exercised"
+    );
+    for i in 0..t.num_cells() {
+        let negative = c.volume[i] < c.grain_volume[i];
+        assert_eq!(c.flags[i] & CELL_CLAMPED != 0, negative);
+        if negative {
+            assert_eq!(c.pore_volume[i], 0.0);
+            assert!(
+                c.flags[i] & CELL_POKE_THROUGH != 0,
+                "clamped but no poke-through"
+            );
+        } else {
+            assert_eq!(c.pore_volume[i], c.volume[i] - c.grain_volume[i]);
+        }
     }
 }
 

@@ -207,12 +207,15 @@ pub struct Summary {
     pub edges: u32,
     /// Σ pore-body volumes (clamped cells count 0).
     pub total_pore_volume: f64,
+    /// Σ (tet volume − grain sectors) without clamping: equals hull volume − grain volume in the
+    /// hull up to round-off; the gap to `total_pore_volume` is what clamping added.
+    pub unclamped_pore_volume: f64,
     /// Convex-hull volume from the hull faces alone.
     pub hull_volume: f64,
     /// Σ tet volumes (equals `hull_volume` up to round-off).
     pub total_cell_volume: f64,
-    /// Grain volume inside the hull, Σ over cells of the grain sectors (exact when no cell
-    /// pokes through).
+    /// Grain volume inside the hull, Σ over cells of the grain sectors: exact for grains
+    /// whose ball stays inside the hull; for hull grains it is the solid-angle share R³Ω/3.
     pub grain_volume_in_hull: f64,
     pub flagged_cells: FlagCounts,
     pub liquid_eligible_cells: u32,
@@ -366,6 +369,7 @@ pub fn run_on_spheres(
         hull_faces: hull.iter().filter(|&&h| h).count() as u32,
         edges: topo.num_edges() as u32,
         total_pore_volume: net.total_pore_volume(),
+        unclamped_pore_volume: net.total_cell_volume() - net.total_grain_volume(),
         hull_volume,
         total_cell_volume: net.total_cell_volume(),
         grain_volume_in_hull: net.total_grain_volume(),

@@ -113,11 +113,16 @@ impl WallExclusion {
 /// Per-cell arrays (indexed by cell id).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellArrays {
+    /// Tet volume |V_tet|.
     pub volume: Vec<f64>,
+    /// Grain volume in the cell by the sector formula, Σ_v Ω_v R_v³/3.
     pub grain_volume: Vec<f64>,
+    /// Pore-body volume max(V_tet − grain_volume, 0); cells where it was negative carry
+    /// `CELL_CLAMPED` (always poke-through cells).
     pub pore_volume: Vec<f64>,
     pub circumcentre: Vec<[f64; 3]>,
     pub circumradius: Vec<f64>,
+    /// Clearance at the circumcentre, R_circ − max R_v (inscribed pore radius for equal radii).
     pub pore_radius: Vec<f64>,
     /// `CELL_*` bit flags.
     pub flags: Vec<u8>,
@@ -462,8 +467,10 @@ impl PoreNetwork {
     pub fn total_cell_volume(&self) -> f64 {
         self.cells.volume.iter().sum()
     }
-    /// Σ of the grain volume inside each cell (sectors): the grain volume inside the hull when
-    /// no cell is degenerate.
+    /// Σ of the grain volume inside each cell (sectors). Each grain contributes R³/3 times its
+    /// total solid angle, so an interior grain counts exactly 4πR³/3 even where single cells
+    /// are degenerate (a poke-through moves grain volume between neighbouring cells; only the
+    /// clamping in [`CellArrays::pore_volume`] changes totals).
     pub fn total_grain_volume(&self) -> f64 {
         self.cells.grain_volume.iter().sum()
     }
