@@ -493,7 +493,7 @@ fn large_grid_and_random_cloud() {
     assert_eq!(t.num_cells(), 6 * 49 * 49 * 49);
     assert!(t.cells.iter().all(|&c| vol6(&g, c) != 0.0));
     check_local_delaunay(&t, &g);
-    assert_eq!(total_volume(&t, &g), (49.0f64).powi(3));
+    assert_eq!(total_volume(&t, &g), 49.0 * 49.0 * 49.0);
     check_topology(&t, &g);
 
     let mut p = random_points(100_000, 42);

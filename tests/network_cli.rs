@@ -120,8 +120,10 @@ fn lattice_end_to_end_with_independent_readback() {
         tet_sum += r[4].parse::<f64>().unwrap();
         pore_sum += r[5].parse::<f64>().unwrap();
     }
-    let hull = (2.0 * (m - 1) as f64).powi(3);
-    let grains = ((m - 1) as f64).powi(3) * 4.0 * PI / 3.0;
+    let side = 2.0 * (m - 1) as f64;
+    let hull = side * side * side;
+    let cubes_f = cubes as f64;
+    let grains = cubes_f * 4.0 * PI / 3.0;
     assert!((tet_sum - hull).abs() < 1e-10);
     assert!((pore_sum - (hull - grains)).abs() < 1e-10);
 

@@ -203,8 +203,10 @@ fn volume_balance_on_a_touching_cubic_lattice_box() {
     }
     let r = vec![1.0; pts.len()];
     let net = PoreNetwork::build(&pts, &r).unwrap();
-    let hull = (2.0 * (m - 1) as f64).powi(3);
-    let grains = ((m - 1) as f64).powi(3) * 4.0 * PI / 3.0;
+    let side = 2.0 * (m - 1) as f64;
+    let hull = side * side * side;
+    let cubes = ((m - 1) * (m - 1) * (m - 1)) as f64;
+    let grains = cubes * 4.0 * PI / 3.0;
     assert!(net.cells().flags.iter().all(|&f| f == 0));
     assert!(close(net.total_cell_volume(), hull, 1e-13));
     assert!(close(net.hull_volume(&pts), hull, 1e-13));

@@ -447,7 +447,8 @@ impl<'a> Kernel<'a> {
             .rev()
             .copied()
             .find(|&t| !self.t[t as usize].v.contains(&INF))
-            .unwrap_or(self.new_tets[self.new_tets.len() - 1]);
+            .or(self.new_tets.last().copied())
+            .unwrap_or(self.hint);
         Ok(())
     }
 
