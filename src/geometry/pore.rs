@@ -351,14 +351,18 @@ impl PoreNetwork {
             if far == NONE {
                 continue;
             }
-            // Float filter on the stored circumsphere; the exact predicate decides near ties and
-            // for inverted or near-flat cells, whose circumcentre is unreliable.
+            // Float filter on the stored circumsphere. The computed circumcentre's relative error
+            // grows like ε·R³/V; with V ≥ 1e-9·R³ it stays far below the 1e-6 margin, so the
+            // float answer is certain outside that margin. Near ties, inverted and sliver cells
+            // go to the exact predicate.
             let c0 = t.face_cells[fi][0] as usize;
             let cc = Vec3::from(c.circumcentre[c0]);
-            let r2 = c.circumradius[c0] * c.circumradius[c0];
+            let rc = c.circumradius[c0];
+            let r2 = rc * rc;
             let d2 = (pos[far as usize].vec3() - cc).norm_squared();
-            let rel = (d2 - r2).abs() / r2;
-            let violated = if rel > 1e-6 && c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() {
+            let well_shaped =
+                c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && c.volume[c0] > 1e-9 * r2 * rc;
+            let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
                 d2 < r2
             } else {
                 exact_violation(t, pos, c0, far)

@@ -126,7 +126,7 @@ pub fn circumcentre(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> (Vec3, f64) {
     let xy = x.cross(&y);
     let det = x.dot(&yz);
     let num = yz * x.norm_squared() + zx * y.norm_squared() + xy * z.norm_squared();
-    (a + num / (2.0 * det), det)
+    (a + num * (0.5 / det), det)
 }
 
 /// Local vertex slots of the face opposite each slot.
