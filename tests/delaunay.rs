@@ -349,8 +349,11 @@ fn small_degenerate_sets_are_empty_sphere_everywhere() {
     assert!(t.cells.iter().all(|&c| vol6(&sph, c) != 0.0));
 }
 
+/// 1e-10 jitter leaves every lattice cube nearly cospherical: the float filters fail and the
+/// exact stages decide. In general position the Delaunay triangulation is unique, and a valid
+/// triangulation (topology, exact volume) that is locally Delaunay on every face is it.
 #[test]
-fn jittered_lattice_matches_known_count() {
+fn jittered_lattice_is_the_unique_delaunay_triangulation() {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let p: Vec<[f64; 3]> = grid(20)
         .into_iter()
