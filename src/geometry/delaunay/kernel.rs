@@ -1,0 +1,522 @@
+//! Bowyer–Watson insertion with an infinite vertex, on Shewchuk's exact predicates.
+//!
+//! Conventions (robust's sign convention throughout):
+//! * a finite tet `(a, b, c, d)` is stored positively oriented: `orient3d(a, b, c, d) > 0`;
+//! * `nb[t][k]` is the tet across the face opposite `v[t][k]`;
+//! * the hull is closed by "infinite" tets holding [`INF`]; an infinite tet is positive when
+//!   putting any point strictly outside its finite (hull) face into the `INF` slot gives
+//!   `orient3d > 0`, so replacing a vertex by an inserted point keeps every tet positive.
+//!
+//! Conflict rule: a finite tet conflicts with `q` when `q` is inside its circumsphere, decided by
+//! `insphere` and, on an exact tie (cospherical points), by symbolic perturbation (see
+//! [`Kernel::in_sphere_sos`]); the triangulation of cospherical sets therefore depends on the
+//! point indices only, not on the insertion order. An infinite tet conflicts when `q` is strictly
+//! outside its hull face, or exactly in the hull face's plane and inside that face's circumcircle,
+//! which is the same as inside the circumsphere of the finite tet behind it (same perturbed test).
+//! That second clause is what keeps coplanar hull faces from producing zero-volume tets.
+
+use super::DelaunayError;
+use robust::{insphere, orient3d, Coord3D};
+
+/// The infinite vertex.
+pub const INF: u32 = u32::MAX;
+/// Marks a slot of the tet pool that is on the free list.
+const DEAD: u32 = u32::MAX - 1;
+
+#[inline(always)]
+fn c3(p: [f64; 3]) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+#[derive(Clone, Copy)]
+pub struct Tet {
+    pub v: [u32; 4],
+    pub nb: [u32; 4],
+}
+
+/// Shewchuk's first-stage relative error bound of `insphere`, (16 + 224ε)ε.
+const ISPERRBOUND_A: f64 = (16.0 + 224.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+/// Static bound on the permanent of the insphere determinant when every coordinate difference
+/// is at most M in magnitude: 4 lifts ≤ 3M² times 3 terms ≤ 2M²·M, i.e. 72 M⁵; 1 % margin for
+/// the rounding of the computed permanent.
+const INSPHERE_STATIC: f64 = 72.0 * 1.01 * ISPERRBOUND_A;
+
+/// `insphere(a, b, c, d, e)` with the sign of `robust::insphere`, cheaper in the common case:
+/// the same first-stage determinant (same operations, same order), but certified by a static
+/// bound 72·M⁵·errA instead of Shewchuk's computed permanent; when that bound cannot certify
+/// the sign (near-cospherical points, or |M| outside [1e-50, 1e50] where M⁵ could under- or
+/// overflow) the exact adaptive predicate decides. So the sign is always the exact one.
+#[inline(always)]
+pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> f64 {
+    let aex = a[0] - e[0];
+    let bex = b[0] - e[0];
+    let cex = c[0] - e[0];
+    let dex = d[0] - e[0];
+    let aey = a[1] - e[1];
+    let bey = b[1] - e[1];
+    let cey = c[1] - e[1];
+    let dey = d[1] - e[1];
+    let aez = a[2] - e[2];
+    let bez = b[2] - e[2];
+    let cez = c[2] - e[2];
+    let dez = d[2] - e[2];
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    // Plain compare-and-select max (inputs are finite, so f64::max's NaN handling is not needed).
+    let mx = |a: f64, b: f64| if a > b { a } else { b };
+    let m = mx(
+        mx(
+            mx(mx(aex.abs(), bex.abs()), mx(cex.abs(), dex.abs())),
+            mx(mx(aey.abs(), bey.abs()), mx(cey.abs(), dey.abs())),
+        ),
+        mx(mx(aez.abs(), bez.abs()), mx(cez.abs(), dez.abs())),
+    );
+    if m > 1e-50 && m < 1e50 {
+        let m2 = m * m;
+        let bound = INSPHERE_STATIC * (m2 * m2 * m);
+        if det > bound || -det > bound {
+            return det;
+        }
+    }
+    insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
+}
+
+pub struct Kernel<'a> {
+    pts: &'a [[f64; 3]],
+    /// Tet pool: vertices and neighbours side by side, since nearly every access needs both.
+    pub t: Vec<Tet>,
+    /// Per tet: `epoch` = in the current cavity, `epoch + 1` = tested, not in conflict.
+    mark: Vec<u32>,
+    epoch: u32,
+    free: Vec<u32>,
+    hint: u32,
+    rng: u32,
+    // Scratch buffers reused by every insertion.
+    stack: Vec<u32>,
+    cavity: Vec<u32>,
+    boundary: Vec<(u32, u8)>,
+    /// Open-addressing table pairing the new tets across their faces through q, keyed by the
+    /// edge those faces share with the cavity boundary. Only looked up, never iterated, so the
+    /// hash does not influence any result.
+    table: Vec<(u64, u32, u8)>,
+    used: Vec<u32>,
+    new_tets: Vec<u32>,
+}
+
+/// `OTHER_TWO[j][k]`: the two slots other than j and k (j ≠ k).
+const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
+    [[0, 0], [2, 3], [1, 3], [1, 2]],
+    [[2, 3], [0, 0], [0, 3], [0, 2]],
+    [[1, 3], [0, 3], [0, 0], [0, 1]],
+    [[1, 2], [0, 2], [0, 1], [0, 0]],
+];
+
+/// Empty slot of the link table (a real key has a < b, so it never equals this).
+const EMPTY: u64 = u64::MAX;
+
+impl<'a> Kernel<'a> {
+    /// Starts from the tetrahedron `first` (any orientation, non-coplanar) and its four infinite
+    /// neighbours.
+    pub fn new(pts: &'a [[f64; 3]], mut first: [u32; 4]) -> Self {
+        let cap = 7 * pts.len() + 16;
+        let mut k = Kernel {
+            pts,
+            t: Vec::with_capacity(cap),
+            mark: Vec::with_capacity(cap),
+            epoch: 0,
+            free: Vec::new(),
+            hint: 0,
+            rng: 0x2545_F491,
+            stack: Vec::new(),
+            cavity: Vec::new(),
+            boundary: Vec::new(),
+            table: vec![(EMPTY, 0, 0); 256],
+            used: Vec::new(),
+            new_tets: Vec::new(),
+        };
+        if k.orient(first) < 0.0 {
+            first.swap(2, 3);
+        }
+        k.t.push(Tet {
+            v: first,
+            nb: [1, 2, 3, 4],
+        });
+        for kk in 0..4 {
+            let mut w = first;
+            w[kk] = INF;
+            // Swapping two finite vertices turns "INF on the inner side" into "on the outer side".
+            w.swap((kk + 1) % 4, (kk + 2) % 4);
+            let mut n = [0u32; 4];
+            for s in 0..4 {
+                if w[s] == INF {
+                    n[s] = 0;
+                } else {
+                    let j = first.iter().position(|&x| x == w[s]).unwrap_or(0);
+                    n[s] = 1 + j as u32;
+                }
+            }
+            k.t.push(Tet { v: w, nb: n });
+        }
+        k.mark.resize(5, 0);
+        k
+    }
+
+    #[inline(always)]
+    fn p(&self, i: u32) -> Coord3D<f64> {
+        c3(self.pts[i as usize])
+    }
+
+    #[inline(always)]
+    fn orient(&self, t: [u32; 4]) -> f64 {
+        orient3d(self.p(t[0]), self.p(t[1]), self.p(t[2]), self.p(t[3]))
+    }
+
+    /// `orient3d` of tet `t` with slot `k` replaced by the point `q`.
+    #[inline(always)]
+    fn orient_with(&self, t: [u32; 4], k: usize, q: [f64; 3]) -> f64 {
+        let mut c = [
+            self.pt_or_q(t[0], q),
+            self.pt_or_q(t[1], q),
+            self.pt_or_q(t[2], q),
+            self.pt_or_q(t[3], q),
+        ];
+        c[k] = q;
+        orient3d(c3(c[0]), c3(c[1]), c3(c[2]), c3(c[3]))
+    }
+
+    #[inline(always)]
+    fn pt_or_q(&self, i: u32, q: [f64; 3]) -> [f64; 3] {
+        if i >= DEAD {
+            q
+        } else {
+            self.pts[i as usize]
+        }
+    }
+
+    #[inline(always)]
+    fn inf_slot(t: &[u32; 4]) -> Option<usize> {
+        t.iter().position(|&x| x == INF)
+    }
+
+    #[inline(always)]
+    fn next_rand(&mut self) -> u32 {
+        // xorshift32: only decides which face a walk tests first (breaks walk cycles on
+        // degenerate inputs); fixed seed, so the walk is reproducible.
+        let mut x = self.rng;
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        self.rng = x;
+        x
+    }
+
+    /// Whether point `qi` is inside the circumsphere of the positive finite tet `t`, with exact
+    /// ties broken by Simulation of Simplicity on the lifted coordinate.
+    ///
+    /// Lift each point to w = |p|² + δ_p with infinitesimal δ, larger for lower point index.
+    /// `q` is inside when the affine interpolant of the tet's lifted values exceeds w_q at q:
+    /// s = Σ_i λ_i δ_i − δ_q, with λ_i the barycentric coordinates of q in the tet. The sign of s
+    /// is the sign of its dominant nonzero term: −1 if q has the largest δ; otherwise sign(λ_i) =
+    /// sign(orient3d(tet with slot i replaced by q)) for the dominant vertex i, skipping vertices
+    /// with λ_i = 0. This is a consistent perturbation (a regular triangulation with infinitesimal
+    /// weights), so the result is a valid Delaunay triangulation without flat cells; lower
+    /// index first reproduces TetGen's cell counts on lattices.
+    fn in_sphere_sos(&self, t: [u32; 4], qi: u32) -> bool {
+        let q = self.pts[qi as usize];
+        let pt = |i: u32| self.pts[i as usize];
+        let s = insphere_filtered(pt(t[0]), pt(t[1]), pt(t[2]), pt(t[3]), q);
+        if s != 0.0 {
+            return s > 0.0;
+        }
+        let mut slots = [0usize, 1, 2, 3];
+        slots.sort_unstable_by_key(|&i| t[i]);
+        for &i in &slots {
+            if qi < t[i] {
+                return false;
+            }
+            let o = self.orient_with(t, i, q);
+            if o != 0.0 {
+                return o > 0.0;
+            }
+        }
+        false
+    }
+
+    fn conflicts(&self, t: u32, qi: u32) -> bool {
+        let q = self.pts[qi as usize];
+        let v = self.t[t as usize].v;
+        match Self::inf_slot(&v) {
+            None => self.in_sphere_sos(v, qi),
+            Some(s) => {
+                let o = self.orient_with(v, s, q);
+                if o > 0.0 {
+                    true
+                } else if o < 0.0 {
+                    false
+                } else {
+                    let f = self.t[t as usize].nb[s];
+                    self.in_sphere_sos(self.t[f as usize].v, qi)
+                }
+            }
+        }
+    }
+
+    /// A tet in conflict with `q`: the finite tet containing it, or an infinite tet whose hull
+    /// face sees it strictly.
+    fn locate(&mut self, qi: u32) -> u32 {
+        let q = self.pts[qi as usize];
+        let mut t = self.hint;
+        if let Some(s) = Self::inf_slot(&self.t[t as usize].v) {
+            t = self.t[t as usize].nb[s];
+        }
+        // A visibility walk with a random first face terminates with probability 1; the cap only
+        // guards against a bug, falling back to a linear scan.
+        let max_steps = 4 * self.t.len() + 64;
+        for _ in 0..max_steps {
+            let v = self.t[t as usize].v;
+            let start = (self.next_rand() & 3) as usize;
+            let mut next = None;
+            for i in 0..4 {
+                let k = (start + i) & 3;
+                if self.orient_with(v, k, q) < 0.0 {
+                    next = Some(self.t[t as usize].nb[k]);
+                    break;
+                }
+            }
+            match next {
+                None => return t,
+                Some(u) => {
+                    t = u;
+                    if self.t[t as usize].v.contains(&INF) {
+                        return t;
+                    }
+                }
+            }
+        }
+        (0..self.t.len() as u32)
+            .find(|&t| self.t[t as usize].v[0] != DEAD && self.conflicts(t, qi))
+            .unwrap_or(self.hint)
+    }
+
+    fn alloc(&mut self) -> u32 {
+        if let Some(t) = self.free.pop() {
+            t
+        } else {
+            self.t.push(Tet {
+                v: [DEAD; 4],
+                nb: [DEAD; 4],
+            });
+            self.mark.push(0);
+            (self.t.len() - 1) as u32
+        }
+    }
+
+    /// Inserts point `pi` (not a duplicate of an inserted point).
+    pub fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
+        let t0 = self.locate(pi);
+        if !self.conflicts(t0, pi) {
+            return Err(DelaunayError::Internal(format!(
+                "point {pi}: located tet {t0} is not in conflict"
+            )));
+        }
+        self.epoch = self.epoch.wrapping_add(2);
+        if self.epoch < 2 {
+            // Wrapped around: clear stale marks so old values cannot alias the new epoch.
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.epoch = 2;
+        }
+        let ein = self.epoch;
+        let eout = ein + 1;
+        self.stack.clear();
+        self.cavity.clear();
+        self.boundary.clear();
+        self.mark[t0 as usize] = ein;
+        self.stack.push(t0);
+        while let Some(t) = self.stack.pop() {
+            self.cavity.push(t);
+            for k in 0..4u8 {
+                let u = self.t[t as usize].nb[k as usize];
+                let m = self.mark[u as usize];
+                if m == ein {
+                    continue;
+                }
+                if m != eout && self.conflicts(u, pi) {
+                    self.mark[u as usize] = ein;
+                    self.stack.push(u);
+                } else {
+                    self.mark[u as usize] = eout;
+                    self.boundary.push((t, k));
+                }
+            }
+        }
+
+        // One new tet per boundary face: the cavity tet with the face's opposite vertex replaced
+        // by q (same side of the face, so the orientation stays positive).
+        self.new_tets.clear();
+        // Each boundary face contributes 3 edge keys, each shared by exactly 2 faces.
+        let need = (3 * self.boundary.len()).next_power_of_two().max(256);
+        if self.table.len() < need {
+            self.table = vec![(EMPTY, 0, 0); need];
+        }
+        let mask = self.table.len() - 1;
+        let mut paired = 0usize;
+        for bi in 0..self.boundary.len() {
+            let (t, k) = self.boundary[bi];
+            let k = k as usize;
+            let nt = self.alloc();
+            let mut w = self.t[t as usize].v;
+            w[k] = pi;
+            let outer = self.t[t as usize].nb[k];
+            self.t[nt as usize].v = w;
+            let mut n = [DEAD; 4];
+            n[k] = outer;
+            self.t[nt as usize].nb = n;
+            self.mark[nt as usize] = 0;
+            if let Some(j) = self.t[outer as usize].nb.iter().position(|&x| x == t) {
+                self.t[outer as usize].nb[j] = nt;
+            }
+            for (j, others) in OTHER_TWO.iter().enumerate() {
+                if j == k {
+                    continue;
+                }
+                // Face opposite slot j contains q and the two vertices at the other slots.
+                let [s0, s1] = others[k];
+                let e = [w[s0 as usize], w[s1 as usize]];
+                let (a, b) = if e[0] < e[1] {
+                    (e[0], e[1])
+                } else {
+                    (e[1], e[0])
+                };
+                let key = (u64::from(a) << 32) | u64::from(b);
+                let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+                loop {
+                    let (kk, ot, oj) = self.table[h];
+                    if kk == EMPTY {
+                        self.table[h] = (key, nt, j as u8);
+                        self.used.push(h as u32);
+                        break;
+                    }
+                    if kk == key && ot != DEAD {
+                        self.t[nt as usize].nb[j] = ot;
+                        self.t[ot as usize].nb[oj as usize] = nt;
+                        // Keep the key (probe chains stay intact) but mark it consumed.
+                        self.table[h].1 = DEAD;
+                        paired += 1;
+                        break;
+                    }
+                    h = (h + 1) & mask;
+                }
+            }
+            self.new_tets.push(nt);
+        }
+        for &h in &self.used {
+            self.table[h as usize] = (EMPTY, 0, 0);
+        }
+        let links = self.used.len();
+        self.used.clear();
+        if 2 * paired != 3 * self.boundary.len() || links != paired {
+            return Err(DelaunayError::Internal(format!(
+                "point {pi}: cavity boundary is not closed"
+            )));
+        }
+        for ci in 0..self.cavity.len() {
+            let t = self.cavity[ci];
+            self.t[t as usize].v = [DEAD; 4];
+            self.free.push(t);
+        }
+        self.hint = self
+            .new_tets
+            .iter()
+            .rev()
+            .copied()
+            .find(|&t| !self.t[t as usize].v.contains(&INF))
+            .or(self.new_tets.last().copied())
+            .unwrap_or(self.hint);
+        Ok(())
+    }
+
+    /// Live finite tets and their (kernel-numbered) neighbours.
+    pub fn finite_tets(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..self.t.len() as u32).filter(move |&t| {
+            let v = &self.t[t as usize].v;
+            v[0] != DEAD && !v.contains(&INF)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(p: [f64; 3]) -> Coord3D<f64> {
+        c3(p)
+    }
+
+    /// The filtered predicate has the exact sign on random, near-cospherical and exactly
+    /// cospherical configurations, at several scales.
+    #[test]
+    fn filtered_insphere_has_the_exact_sign() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut tested = 0;
+        for scale in [1e-30, 1e-3, 1.0, 1e4, 1e40] {
+            for k in 0..4000 {
+                // Points on the unit sphere (cospherical up to rounding), e perturbed by a tiny
+                // radial amount for k % 3 == 1, exactly on a lattice sphere for k % 3 == 2.
+                let mut pts = [[0.0f64; 3]; 5];
+                for p in pts.iter_mut() {
+                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
+                    let s = (1.0 - u * u).sqrt();
+                    *p = [
+                        scale * s * libm::cos(v),
+                        scale * s * libm::sin(v),
+                        scale * u,
+                    ];
+                }
+                if k % 3 == 1 {
+                    let f = 1.0 + (next() - 0.5) * 1e-14;
+                    pts[4] = pts[4].map(|x| x * f);
+                } else if k % 3 == 2 {
+                    pts = [
+                        [1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0],
+                        [0.0, 0.0, 1.0],
+                        [-1.0, 0.0, 0.0],
+                        [0.0, -1.0, 0.0],
+                    ];
+                    pts = pts.map(|p| p.map(|x| x * scale));
+                }
+                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
+                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
+                assert_eq!(
+                    exact.signum() as i32 * i32::from(exact != 0.0),
+                    fast.signum() as i32 * i32::from(fast != 0.0)
+                );
+                tested += 1;
+            }
+        }
+        assert_eq!(tested, 20_000);
+    }
+}

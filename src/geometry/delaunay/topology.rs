@@ -1,0 +1,401 @@
+//! Canonical numbering and adjacency tables, built from the kernel's tet pool.
+//!
+//! Every table is produced by sorting integer keys (no hash maps), so ids depend only on the
+//! set of cells, never on the kernel's internal slot reuse.
+
+use super::kernel::Kernel;
+use super::{DelaunayError, Triangulation, NONE};
+use robust::{insphere, orient3d, Coord3D};
+
+#[inline(always)]
+fn c3(p: [f64; 3]) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Sorts `v` in place and returns whether an odd number of swaps was needed.
+fn sort4_parity(v: &mut [u32; 4]) -> bool {
+    let mut odd = false;
+    for i in 1..4 {
+        let mut j = i;
+        while j > 0 && v[j - 1] > v[j] {
+            v.swap(j - 1, j);
+            odd = !odd;
+            j -= 1;
+        }
+    }
+    odd
+}
+
+/// Local edge index of the slot pair (i, j), in `LOCAL_EDGES` order (diagonal unused).
+const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [2, 4, 5, 6]];
+
+pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation, DelaunayError> {
+    let n = pts.len() as u32;
+    // 1. Canonical cells: sorted vertex tuple as key (packed into a u128 so the sort compares
+    //    integers); the stored tuple keeps the positive orientation.
+    //    Counting sort on the lowest vertex, then a short insertion sort per bucket (about six
+    //    cells share a lowest vertex): linear time instead of one large comparison sort.
+    let mut keyed: Vec<(u128, u32)> = k
+        .finite_tets()
+        .map(|t| {
+            let mut s = k.t[t as usize].v;
+            let _ = sort4_parity(&mut s);
+            let key = (u128::from(s[0]) << 96)
+                | (u128::from(s[1]) << 64)
+                | (u128::from(s[2]) << 32)
+                | u128::from(s[3]);
+            (key, t)
+        })
+        .collect();
+    {
+        let mut start = vec![0u32; n as usize + 1];
+        for &(key, _) in &keyed {
+            start[(key >> 96) as usize + 1] += 1;
+        }
+        for i in 0..n as usize {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut bucketed = vec![(0u128, 0u32); keyed.len()];
+        for &(key, t) in &keyed {
+            let slot = &mut fill[(key >> 96) as usize];
+            bucketed[*slot as usize] = (key, t);
+            *slot += 1;
+        }
+        for a in 0..n as usize {
+            let bucket = &mut bucketed[start[a] as usize..start[a + 1] as usize];
+            for i in 1..bucket.len() {
+                let x = bucket[i];
+                let mut j = i;
+                while j > 0 && bucket[j - 1].0 > x.0 {
+                    bucket[j] = bucket[j - 1];
+                    j -= 1;
+                }
+                bucket[j] = x;
+            }
+        }
+        keyed = bucketed;
+    }
+    let mut map = vec![NONE; k.t.len()];
+    let mut cells = Vec::with_capacity(keyed.len());
+    for (c, &(_, t)) in keyed.iter().enumerate() {
+        map[t as usize] = c as u32;
+        let mut w = k.t[t as usize].v;
+        if sort4_parity(&mut w) {
+            w.swap(2, 3);
+        }
+        cells.push(w);
+    }
+    let nc = cells.len();
+
+    // 2. Neighbours, remapped; infinite and dead tets map to NONE.
+    let mut cell_neighbors = vec![[NONE; 4]; nc];
+    for (c, &(_, t)) in keyed.iter().enumerate() {
+        let kv = k.t[t as usize].v;
+        for j in 0..4 {
+            let i = kv
+                .iter()
+                .position(|&x| x == cells[c][j])
+                .ok_or_else(|| DelaunayError::Internal("cell vertex lost in renumbering".into()))?;
+            cell_neighbors[c][j] = map[k.t[t as usize].nb[i] as usize];
+        }
+    }
+    drop(map);
+    for c in 0..nc {
+        for j in 0..4 {
+            let u = cell_neighbors[c][j];
+            if u != NONE && !cell_neighbors[u as usize].contains(&(c as u32)) {
+                return Err(DelaunayError::Internal(format!(
+                    "adjacency not symmetric between cells {c} and {u}"
+                )));
+            }
+        }
+    }
+
+    // 3. Cells per vertex (counting sort; cells visited in increasing id order).
+    let mut vertex_cell_offsets = vec![0u32; n as usize + 1];
+    for w in &cells {
+        for &v in w {
+            vertex_cell_offsets[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..n as usize {
+        vertex_cell_offsets[i + 1] += vertex_cell_offsets[i];
+    }
+    let mut fill = vertex_cell_offsets.clone();
+    let mut vertex_cell_list = vec![0u32; 4 * nc];
+    for (c, w) in cells.iter().enumerate() {
+        for &v in w {
+            vertex_cell_list[fill[v as usize] as usize] = c as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    drop(fill);
+
+    // 4. Faces and edges, enumerated per lowest vertex a in increasing order, then by the
+    //    remaining vertices: this is the sorted-tuple order, obtained with small per-vertex
+    //    sorts instead of one large one.
+    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(2 * nc + 8);
+    let mut face_cells: Vec<[u32; 2]> = Vec::with_capacity(2 * nc + 8);
+    let mut cell_faces = vec![[NONE; 4]; nc];
+    let mut edges: Vec<[u32; 2]> = Vec::with_capacity(nc + n as usize);
+    let mut edge_first_cell: Vec<u32> = Vec::with_capacity(nc + n as usize);
+    let mut edge_count: Vec<u32> = Vec::with_capacity(nc + n as usize);
+    let mut cell_edges = vec![[NONE; 6]; nc];
+    let mut fbuf: Vec<(u64, u32, u8)> = Vec::new();
+    // Unique edge partners b > a of the current vertex, with their first (lowest) cell and
+    // cell count; `slot_of[b]` indexes that list while vertex `a` is processed (stamped by a).
+    let mut ebuf: Vec<(u32, u32, u32)> = Vec::new();
+    let mut stamp = vec![NONE; n as usize];
+    let mut slot_of = vec![0u32; n as usize];
+    for a in 0..n {
+        fbuf.clear();
+        ebuf.clear();
+        let lo = vertex_cell_offsets[a as usize] as usize;
+        let hi = vertex_cell_offsets[a as usize + 1] as usize;
+        for &c in &vertex_cell_list[lo..hi] {
+            let w = cells[c as usize];
+            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
+            for &b in &w {
+                if b > a {
+                    if stamp[b as usize] != a {
+                        stamp[b as usize] = a;
+                        slot_of[b as usize] = ebuf.len() as u32;
+                        ebuf.push((b, c, 0));
+                    }
+                    ebuf[slot_of[b as usize] as usize].2 += 1;
+                }
+            }
+            for (j, &u) in cell_neighbors[c as usize].iter().enumerate() {
+                if j == ia {
+                    continue;
+                }
+                if u != NONE && u < c {
+                    continue; // listed from the lower cell
+                }
+                let mut o = [0u32; 2];
+                let mut m = 0;
+                for (s, &x) in w.iter().enumerate() {
+                    if s != j && s != ia {
+                        o[m] = x;
+                        m += 1;
+                    }
+                }
+                if o[0] < a || o[1] < a {
+                    continue; // a is not this face's lowest vertex
+                }
+                let (b, d) = (o[0].min(o[1]), o[0].max(o[1]));
+                fbuf.push(((u64::from(b) << 32) | u64::from(d), c, j as u8));
+            }
+        }
+        insertion_sort_by_key(&mut fbuf, |e| e.0);
+        for &(key, c, j) in &fbuf {
+            let f = faces.len() as u32;
+            let tri = [a, (key >> 32) as u32, key as u32];
+            let u = cell_neighbors[c as usize][j as usize];
+            faces.push(tri);
+            face_cells.push([c, u]);
+            cell_faces[c as usize][j as usize] = f;
+            if u != NONE {
+                let back = cell_neighbors[u as usize]
+                    .iter()
+                    .position(|&x| x == c)
+                    .ok_or_else(|| DelaunayError::Internal("face without back link".into()))?;
+                cell_faces[u as usize][back] = f;
+            }
+        }
+        insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
+        let first_edge = edges.len() as u32;
+        for (i, &(b, c, count)) in ebuf.iter().enumerate() {
+            edges.push([a, b]);
+            edge_first_cell.push(c);
+            edge_count.push(count);
+            slot_of[b as usize] = first_edge + i as u32;
+        }
+        for &c in &vertex_cell_list[lo..hi] {
+            let w = cells[c as usize];
+            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
+            for (ib, &b) in w.iter().enumerate() {
+                if b > a {
+                    cell_edges[c as usize][EDGE_OF_SLOTS[ia][ib] as usize] = slot_of[b as usize];
+                }
+            }
+        }
+    }
+
+    // 5. Ordered rings around each edge: walk forward from the lowest cell; if the walk leaves
+    //    the hull, the edge is on the hull and the chain is completed by walking backward.
+    let mut edge_ring_offsets = Vec::with_capacity(edges.len() + 1);
+    let mut edge_ring = Vec::with_capacity(6 * nc);
+    let mut edge_on_hull = vec![false; edges.len()];
+    let mut back: Vec<u32> = Vec::new();
+    edge_ring_offsets.push(0u32);
+    for (ei, &[a, b]) in edges.iter().enumerate() {
+        let count = edge_count[ei] as usize;
+        let start = edge_first_cell[ei];
+        let base = edge_ring.len();
+        let mut c = start;
+        let mut closed = false;
+        loop {
+            edge_ring.push(c);
+            let nx = step(&cells, &cell_neighbors, c, a, b, true);
+            if nx == start {
+                closed = true;
+                break;
+            }
+            if nx == NONE || edge_ring.len() - base > count {
+                break;
+            }
+            c = nx;
+        }
+        if !closed {
+            back.clear();
+            let mut c = step(&cells, &cell_neighbors, start, a, b, false);
+            while c != NONE && back.len() <= count {
+                back.push(c);
+                c = step(&cells, &cell_neighbors, c, a, b, false);
+            }
+            let fwd: Vec<u32> = edge_ring.drain(base..).collect();
+            edge_ring.extend(back.iter().rev());
+            edge_ring.extend(fwd);
+        }
+        let len = edge_ring.len() - base;
+        if len != count {
+            return Err(DelaunayError::Internal(format!(
+                "edge {:?}: ring has {len} cells, {count} expected",
+                [a, b]
+            )));
+        }
+        edge_on_hull[ei] = !closed;
+        edge_ring_offsets.push(edge_ring.len() as u32);
+    }
+
+    let mut vertex_on_hull = vec![false; n as usize];
+    for (f, fc) in face_cells.iter().enumerate() {
+        if fc[1] == NONE {
+            for &v in &faces[f] {
+                vertex_on_hull[v as usize] = true;
+            }
+        }
+    }
+
+    Ok(Triangulation {
+        num_vertices: n,
+        cells,
+        cell_neighbors,
+        cell_faces,
+        cell_edges,
+        faces,
+        face_cells,
+        edges,
+        edge_ring_offsets,
+        edge_ring,
+        edge_on_hull,
+        vertex_cell_offsets,
+        vertex_cell_list,
+        vertex_on_hull,
+    })
+}
+
+/// Sorts a short slice by a unique integer key. Per-vertex lists hold a few dozen entries,
+/// where this beats the general-purpose sort by a wide margin.
+fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let kx = key(&x);
+        let mut j = i;
+        while j > 0 && key(&v[j - 1]) > kx {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
+}
+
+/// Next (`forward`) or previous cell around edge (a, b) from cell `c`.
+///
+/// With the other two vertices x, y named so that (a, b, x, y) is an even permutation of the
+/// positive stored tuple, `orient3d(a, b, x, y) > 0`, i.e. (b−a)·(x⊥ × y⊥) < 0: turning from y to
+/// x is right-handed about a → b. Forward therefore crosses the face (a, b, x), opposite y.
+fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: bool) -> u32 {
+    let w = cells[c as usize];
+    let ia = w.iter().position(|&v| v == a).unwrap_or(0);
+    let ib = w.iter().position(|&v| v == b).unwrap_or(1);
+    let (ix, iy) = RING_SLOTS[ia][ib];
+    if forward {
+        nbs[c as usize][iy as usize]
+    } else {
+        nbs[c as usize][ix as usize]
+    }
+}
+
+/// `RING_SLOTS[ia][ib] = (ix, iy)`: the other two slots ordered so that (ia, ib, ix, iy) is an
+/// even permutation (the parity depends only on ia and ib, so it is tabulated once).
+const RING_SLOTS: [[(u8, u8); 4]; 4] = ring_slots();
+
+const fn ring_slots() -> [[(u8, u8); 4]; 4] {
+    let mut t = [[(0u8, 0u8); 4]; 4];
+    let mut ia = 0;
+    while ia < 4 {
+        let mut ib = 0;
+        while ib < 4 {
+            if ia != ib {
+                let mut rest = [0usize; 2];
+                let mut m = 0;
+                let mut s = 0;
+                while s < 4 {
+                    if s != ia && s != ib {
+                        rest[m] = s;
+                        m += 1;
+                    }
+                    s += 1;
+                }
+                let p = [ia, ib, rest[0], rest[1]];
+                let mut odd = false;
+                let mut i = 0;
+                while i < 4 {
+                    let mut j = i + 1;
+                    while j < 4 {
+                        if p[i] > p[j] {
+                            odd = !odd;
+                        }
+                        j += 1;
+                    }
+                    i += 1;
+                }
+                t[ia][ib] = if odd {
+                    (rest[1] as u8, rest[0] as u8)
+                } else {
+                    (rest[0] as u8, rest[1] as u8)
+                };
+            }
+            ib += 1;
+        }
+        ia += 1;
+    }
+    t
+}
+
+/// Whether interior face `f` is locally non-Delaunay for the points `pts`: the far vertex of one
+/// cell lies strictly inside the circumsphere of the other (sign-corrected for the current
+/// orientation, so an inverted cell does not flip the answer; a flat cell answers `false`).
+pub(super) fn face_violates_delaunay(t: &Triangulation, pts: &[[f64; 3]], f: u32) -> bool {
+    let [c, u] = t.face_cells[f as usize];
+    if u == NONE {
+        return false;
+    }
+    let w = t.cells[c as usize];
+    let tri = t.faces[f as usize];
+    let far = match t.cells[u as usize].iter().find(|v| !tri.contains(v)) {
+        Some(&v) => v,
+        None => return false,
+    };
+    let p = |i: u32| c3(pts[i as usize]);
+    let o = orient3d(p(w[0]), p(w[1]), p(w[2]), p(w[3]));
+    let s = insphere(p(w[0]), p(w[1]), p(w[2]), p(w[3]), p(far));
+    (o > 0.0 && s > 0.0) || (o < 0.0 && s < 0.0)
+}
