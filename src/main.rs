@@ -54,6 +54,8 @@ enum Command {
     Bridge(wetgran::cli::bridge::Args),
     /// Fit the Mohr–Coulomb envelope q_max = a σ3 + c over triaxial run folders.
     Envelope(wetgran::cli::envelope::Args),
+    /// Delaunay pore network of a packing (CSV x,y,z,r or a checkpoint): VTU, cells.csv, summary.
+    Network(wetgran::cli::network::Args),
     /// Plot q–ε_A and ε_V–ε_A of one or several triaxial run folders (PNG).
     Plot(wetgran::cli::plot::Args),
 }
@@ -134,6 +136,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bridge(args) => wetgran::cli::bridge::run(&args)?,
         Command::Envelope(args) => wetgran::cli::envelope::run(&args)?,
         Command::Plot(args) => wetgran::cli::plot::run(&args)?,
+        Command::Network(args) => wetgran::cli::network::run(&args)?,
     }
     Ok(())
 }

@@ -92,3 +92,44 @@ fn runner_resume_matches_uninterrupted_run() {
         assert_eq!(x, y, "{name}");
     }
 }
+
+/// A world that carries a pore network refreshes it every step and still resumes byte for
+/// byte: the topology is saved with the state, the geometry follows the grains.
+#[test]
+fn resume_with_a_pore_network_is_byte_identical() {
+    let (mut w, p, mut ws) = setup(SMALL_POUR);
+    assert!(w.pores.is_none(), "a dry scene builds no pore network");
+    common::advance(&mut w, &p, &mut ws, 5);
+    assert!(
+        ws.stats.network.is_none(),
+        "and the liquid stage does nothing"
+    );
+    let net = wetgran::geometry::pore::PoreNetwork::build(&w.particles.pos, &w.particles.radius)
+        .expect("network of the gas");
+    let cells0 = net.cells().volume.clone();
+    w.pores = Some(net);
+    let mut reference = Vec::new();
+    let mut w_ref = w.clone();
+    let mut ws_ref = wetgran::step::Workspace::default();
+    for _ in 0..60 {
+        wetgran::step::step(&mut w_ref, &p, &mut ws_ref).unwrap();
+        reference.push(world_digest(&w_ref));
+    }
+    assert!(ws_ref.stats.network.is_some());
+    assert_ne!(
+        w_ref.pores.as_ref().unwrap().cells().volume,
+        cells0,
+        "geometry must follow the grains"
+    );
+    let mut ws2 = wetgran::step::Workspace::default();
+    for _ in 0..25 {
+        wetgran::step::step(&mut w, &p, &mut ws2).unwrap();
+    }
+    let bytes = checkpoint::encode(&checkpoint::header_for(&w, "n", "h", "x"), &w, "t");
+    let mut w3 = checkpoint::decode(&bytes, "mem").unwrap().world;
+    let mut ws3 = wetgran::step::Workspace::default();
+    for k in 25..60 {
+        wetgran::step::step(&mut w3, &p, &mut ws3).unwrap();
+        assert_eq!(world_digest(&w3), reference[k], "step {k}");
+    }
+}

@@ -21,7 +21,8 @@ use std::time::Instant;
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// Sphere file: CSV with a header line `x,y,z,r` (any column order), one sphere per line;
-    /// blank lines and lines starting with '#' are ignored.
+    /// blank lines and lines starting with '#' are ignored. A wetgran checkpoint is accepted too
+    /// (its grains, with its walls as exclusion planes unless --wall is given).
     #[arg(long, value_name = "FILE.csv")]
     pub spheres: PathBuf,
     /// Output directory (created if missing).
@@ -231,10 +232,38 @@ pub struct Timing {
 
 /// `wetgran network`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let s = load_spheres_csv(&args.spheres)?;
+    // A simulation checkpoint is recognised by its magic bytes: its grains are used, and its
+    // walls are the exclusion planes unless --wall is given.
+    let head = std::fs::read(&args.spheres)
+        .map(|b| b.starts_with(crate::io::checkpoint::MAGIC))
+        .unwrap_or(false);
+    let (s, mut walls) = if head {
+        let ck = crate::io::checkpoint::load(&args.spheres)?;
+        let p = ck.world.particles;
+        let walls: Vec<WallPlane> = ck
+            .world
+            .walls
+            .iter()
+            .filter_map(|w| WallPlane::new([w.normal.x, w.normal.y, w.normal.z], w.offset))
+            .collect();
+        let n = p.pos.len() as u32;
+        (
+            Spheres {
+                pos: p.pos,
+                radius: p.radius,
+                lines: (1..=n).collect(),
+            },
+            walls,
+        )
+    } else {
+        (load_spheres_csv(&args.spheres)?, Vec::new())
+    };
+    if !args.walls.is_empty() {
+        walls = args.walls.clone();
+    }
     let mean_r = s.radius.iter().sum::<f64>() / s.radius.len() as f64;
     let opts = NetworkOptions {
-        walls: args.walls.clone(),
+        walls,
         exclusion: WallExclusion {
             distance: args.wall_distance * mean_r,
         },

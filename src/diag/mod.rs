@@ -34,6 +34,7 @@ pub fn section_digests(w: &World) -> Vec<(&'static str, Digest)> {
         ("coupling", hash(&w.coupling)),
         ("rng", hash(&w.rng)),
         ("phase", hash(&w.phase)),
+        ("pores", hash(&w.pores)),
     ]
 }
 

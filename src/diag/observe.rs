@@ -23,10 +23,8 @@ pub struct Observables {
     pub q: f64,
     pub eps_a: f64,
     pub eps_v: f64,
-    /// Mean coordination number of non-rattlers, 2 N_c / N_nr, where N_c counts every
-    /// force-carrying contact (a wall contact counts as one contact, like a contact with a
-    /// grain of infinite size); rattlers (< 4 force-carrying contacts) are removed iteratively.
-    /// A frictionless isostatic packing between six walls has exactly 6 + 12/N_nr.
+    /// Mean number of force-carrying contacts (walls included) of the grains that have at
+    /// least 4 (brief §10: rattlers excluded).
     pub coordination: f64,
     pub non_rattlers: u32,
 }
@@ -63,6 +61,7 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
     let e0 = world.phase.extents_at_start;
     let v0 = e0[0] * e0[1] * e0[2];
     let (coordination, non_rattlers) = coordination(world);
+
     Observables {
         sigma1,
         sigma3,
@@ -89,18 +88,33 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
     }
 }
 
-/// Force-carrying contacts (|P| > 1e-8 ⟨|P|⟩ over the saved impulses) per grain, rattlers
-/// (< 4 contacts, a wall contact counting one) removed until none is left; returns
-/// (2 N_c / N_nr, N_nr) with N_c the contacts among non-rattlers, wall contacts included.
+/// Force-carrying contacts (|P| > 1e-8 ⟨|P|⟩ over the saved impulses) per grain, wall
+/// contacts included; the mean over grains with ≥ 4 of them, and their number.
 pub fn coordination(world: &World) -> (f64, u32) {
-    let c = &world.contacts;
     let n = world.particles.len();
-    if c.is_empty() || n == 0 {
+    let mut count = vec![0u32; n];
+    for (i, j) in carrying(world) {
+        count[i] += 1;
+        if let Some(j) = j {
+            count[j] += 1;
+        }
+    }
+    let kept: Vec<u32> = count.into_iter().filter(|&c| c >= 4).collect();
+    if kept.is_empty() {
         return (0.0, 0);
     }
+    let total: u64 = kept.iter().map(|&c| c as u64).sum();
+    (total as f64 / kept.len() as f64, kept.len() as u32)
+}
+
+fn carrying(world: &World) -> Vec<(usize, Option<usize>)> {
+    let c = &world.contacts;
+    let n = world.particles.len();
+    if c.is_empty() {
+        return Vec::new();
+    }
     let mean = c.impulse.iter().map(|p| p.norm()).sum::<f64>() / c.len() as f64;
-    let carrying: Vec<(usize, Option<usize>)> = c
-        .keys
+    c.keys
         .iter()
         .zip(&c.impulse)
         .filter(|(_, p)| p.norm() > 1e-8 * mean)
@@ -108,7 +122,20 @@ pub fn coordination(world: &World) -> (f64, u32) {
             let (i, j) = crate::world::split_key(k);
             (i as usize, ((j as usize) < n).then_some(j as usize))
         })
-        .collect();
+        .collect()
+}
+
+/// Constraint counting for isostaticity: rattlers (< 4 force-carrying contacts, a wall
+/// contact counting one) are removed iteratively; returns (2 N_c / N_nr, N_nr) with N_c the
+/// contacts among the remaining grains, wall contacts included (a wall is a grain of infinite
+/// size). A frictionless isostatic packing between six mobile walls has N_c = 3 N_nr + 6,
+/// i.e. exactly 6 + 12/N_nr.
+pub fn constraint_coordination(world: &World) -> (f64, u32) {
+    let n = world.particles.len();
+    let carrying = carrying(world);
+    if carrying.is_empty() {
+        return (0.0, 0);
+    }
     let mut alive = vec![true; n];
     loop {
         let mut count = vec![0u32; n];

@@ -21,6 +21,8 @@ pub enum RunError {
     },
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
     #[error("{error}; last good state saved to {saved}")]
     Step { error: StepError, saved: String },
 }
@@ -68,10 +70,7 @@ pub struct Runner {
 impl Runner {
     /// A new run of `scenario` from step 0 into `out`.
     pub fn new(scenario: Scenario, out: &Path) -> Result<Runner, RunError> {
-        let world = crate::scenario::build_world(&scenario).map_err(|e| RunError::Io {
-            path: scenario.name.clone(),
-            source: std::io::Error::other(e.to_string()),
-        })?;
+        let world = crate::scenario::build_world(&scenario)?;
         Self::with_world(scenario, world, out)
     }
 
@@ -105,10 +104,7 @@ impl Runner {
     /// cohesion the problem is scale-free in stress, so one packing serves every σ3.
     pub fn from_packing(scenario: Scenario, ckpt: &Path, out: &Path) -> Result<Runner, RunError> {
         let ck = checkpoint::load(ckpt)?;
-        let mut world = crate::scenario::build_world(&scenario).map_err(|e| RunError::Io {
-            path: scenario.name.clone(),
-            source: std::io::Error::other(e.to_string()),
-        })?;
+        let mut world = crate::scenario::build_world(&scenario)?;
         let names = |w: &World| w.walls.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
         if names(&world) != names(&ck.world) {
             return Err(RunError::Io {
@@ -385,7 +381,11 @@ impl Runner {
         let Some(t) = &self.scenario.triaxial else {
             return serde_json::Value::Null;
         };
-        let shear = self.params.phases.iter().position(|p| p.name == t.shear_phase);
+        let shear = self
+            .params
+            .phases
+            .iter()
+            .position(|p| p.name == t.shear_phase);
         let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
         let mut lines = text.lines();
         let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();

@@ -46,6 +46,7 @@ pub fn build_world(sc: &Scenario) -> Result<World, ScenarioError> {
         coupling: Coupling::default(),
         rng,
         phase: PhaseState::default(),
+        pores: None,
     })
 }
 

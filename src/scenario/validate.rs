@@ -358,17 +358,26 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
         if let Some(v) = st.axial_strain {
             c.positive(&format!("{key}.stop.axial_strain"), v);
             if sc.walls.box_.is_none() {
-                c.fail(&format!("{key}.stop.axial_strain"), "needs [walls.box]".into());
+                c.fail(
+                    &format!("{key}.stop.axial_strain"),
+                    "needs [walls.box]".into(),
+                );
             }
         }
     }
     if let Some(t) = &sc.triaxial {
         if !sc.phases.iter().any(|p| p.name == t.shear_phase) {
-            c.fail("triaxial.shear_phase", format!("no phase named `{}`", t.shear_phase));
+            c.fail(
+                "triaxial.shear_phase",
+                format!("no phase named `{}`", t.shear_phase),
+            );
         }
         c.positive("triaxial.sigma3", t.sigma3);
         if !(t.window[0] >= 0.0 && t.window[0] < t.window[1] && t.window[1].is_finite()) {
-            c.fail("triaxial.window", format!("must be [lo, hi] with 0 ≤ lo < hi (got {:?})", t.window));
+            c.fail(
+                "triaxial.window",
+                format!("must be [lo, hi] with 0 ≤ lo < hi (got {:?})", t.window),
+            );
         }
         c.non_negative("triaxial.liquid_content", t.liquid_content);
         if sc.walls.box_.is_none() {

@@ -46,6 +46,8 @@ impl StageTimers {
 pub struct StepStats {
     pub solve: SolveReport,
     pub solid: SolidStats,
+    /// Pore-network refresh of this step (None without a network).
+    pub network: Option<crate::geometry::pore::RefreshReport>,
 }
 
 /// Scratch space, rebuilt from `World` at any step; never saved.
@@ -61,6 +63,8 @@ pub struct Workspace {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StepError {
+    #[error("pore network refresh failed in step {step}: {message}")]
+    Network { step: u64, message: String },
     #[error("the run has finished its last phase at step {step}")]
     Finished { step: u64 },
     #[error(
@@ -110,7 +114,10 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     ws.timers.integrate += t.elapsed();
 
     let t = Instant::now();
-    liquid::update(world, params);
+    ws.stats.network = liquid::update(world, params).map_err(|e| StepError::Network {
+        step: world.clock.step,
+        message: e.to_string(),
+    })?;
     ws.timers.liquid += t.elapsed();
 
     let t = Instant::now();

@@ -79,6 +79,11 @@ pub struct World {
     pub coupling: Coupling,
     pub rng: Rngs,
     pub phase: PhaseState,
+    /// The pore network of the grain centres (Delaunay topology + geometry), present only in
+    /// scenes with liquid: a dry scene builds none. The topology is saved (it is kept while the
+    /// grains move, paper §2.2, so rebuilding it from later positions would differ).
+    #[serde(default)]
+    pub pores: Option<crate::geometry::pore::PoreNetwork>,
 }
 
 /// Where the run is in its list of phases (DESIGN.md §6).
