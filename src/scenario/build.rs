@@ -288,10 +288,9 @@ fn relax_overlaps(
             shift[i] -= s * (mj / (mi + mj));
             shift[j] += s * (mi / (mi + mj));
         }
-        for i in 0..p.len() {
-            let r = p.radius[i];
-            let x = p.pos[i] + shift[i];
-            p.pos[i] = Vec3::new(
+        for ((pos, &r), d) in p.pos.iter_mut().zip(&p.radius).zip(&shift) {
+            let x = *pos + d;
+            *pos = Vec3::new(
                 x.x.clamp(lo.x + r, hi.x - r),
                 x.y.clamp(lo.y + r, hi.y - r),
                 x.z.clamp(lo.z + r, hi.z - r),
