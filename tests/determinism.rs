@@ -128,8 +128,8 @@ fn resume_with_a_pore_network_is_byte_identical() {
     let bytes = checkpoint::encode(&checkpoint::header_for(&w, "n", "h", "x"), &w, "t");
     let mut w3 = checkpoint::decode(&bytes, "mem").unwrap().world;
     let mut ws3 = wetgran::step::Workspace::default();
-    for k in 25..60 {
+    for (k, expected) in reference.iter().enumerate().skip(25) {
         wetgran::step::step(&mut w3, &p, &mut ws3).unwrap();
-        assert_eq!(world_digest(&w3), reference[k], "step {k}");
+        assert_eq!(&world_digest(&w3), expected, "step {k}");
     }
 }
