@@ -89,13 +89,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Some(ck) => Runner::from_packing(sc, &ck, &out)?,
                 None => Runner::new(sc, &out)?,
             };
+            let from = r.world.clock.step;
             let o = r.run(&RunOptions {
                 until_step,
                 progress: !quiet,
             })?;
             println!(
                 "{} steps to step {} ({}); digest {}; outputs in {}",
-                o.final_step,
+                o.final_step - from,
                 o.final_step,
                 if o.finished { "finished" } else { "stopped" },
                 o.final_digest,

@@ -95,3 +95,25 @@ fn semantic_errors_are_refused() {
     let order = GOOD.replace("tolerance = 1e-5", "order = \"spiral\"");
     assert!(err(&order).to_string().contains("spiral"));
 }
+
+/// Every scenario shipped in scenarios/ parses, validates and builds its initial world.
+#[test]
+fn every_shipped_scenario_is_valid() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut files = Vec::new();
+    for dir in [root.clone(), root.join("paper")] {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() >= 6, "{files:?}");
+    for f in files {
+        let sc = Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        let w = wetgran::scenario::build_world(&sc).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!w.particles.is_empty());
+    }
+}

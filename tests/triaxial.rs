@@ -79,8 +79,8 @@ fn side_walls_balance_the_confining_stress() {
     advance(&mut w, &p, &mut ws, 400);
     let sides: Vec<usize> = (0..4).collect(); // x_min, x_max, y_min, y_max
     let v0: Vec<f64> = sides.iter().map(|&k| w.walls[k].velocity).collect();
-    let mut impulse_balance = vec![0.0; 4];
-    let mut applied = vec![0.0; 4];
+    let mut impulse_balance = [0.0; 4];
+    let mut applied = [0.0; 4];
     for _ in 0..300 {
         let areas: Vec<f64> = sides
             .iter()
