@@ -47,6 +47,24 @@ impl Checker<'_> {
             self.fail(key, format!("must be finite (got {v:?})"));
         }
     }
+    /// Count, radius, spread and region of the generated kinds (random, dense).
+    fn grains_in_region(
+        &mut self,
+        count: u32,
+        radius: f64,
+        spread: f64,
+        min: [f64; 3],
+        max: [f64; 3],
+    ) {
+        if count == 0 {
+            self.fail("particles.count", "must be ≥ 1".into());
+        }
+        self.positive("particles.radius", radius);
+        if !(0.0..1.0).contains(&spread) {
+            self.fail("particles.radius_spread", "must lie in [0, 1)".into());
+        }
+        self.region("particles", min, max);
+    }
     fn region(&mut self, key: &str, min: [f64; 3], max: [f64; 3]) {
         self.finite3(&format!("{key}.min"), min);
         self.finite3(&format!("{key}.max"), max);
@@ -205,14 +223,7 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             max,
             max_speed,
         } => {
-            if *count == 0 {
-                c.fail("particles.count", "must be ≥ 1".into());
-            }
-            c.positive("particles.radius", *radius);
-            if !(*radius_spread >= 0.0 && *radius_spread < 1.0) {
-                c.fail("particles.radius_spread", "must lie in [0, 1)".into());
-            }
-            c.region("particles", *min, *max);
+            c.grains_in_region(*count, *radius, *radius_spread, *min, *max);
             c.non_negative("particles.max_speed", *max_speed);
         }
         ParticlesSpec::Dense {
@@ -224,14 +235,7 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             overlap_tolerance,
             max_iterations,
         } => {
-            if *count == 0 {
-                c.fail("particles.count", "must be ≥ 1".into());
-            }
-            c.positive("particles.radius", *radius);
-            if !(*radius_spread >= 0.0 && *radius_spread < 1.0) {
-                c.fail("particles.radius_spread", "must lie in [0, 1)".into());
-            }
-            c.region("particles", *min, *max);
+            c.grains_in_region(*count, *radius, *radius_spread, *min, *max);
             c.positive("particles.overlap_tolerance", *overlap_tolerance);
             if *max_iterations == 0 {
                 c.fail("particles.max_iterations", "must be ≥ 1".into());
