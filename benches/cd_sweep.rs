@@ -77,8 +77,13 @@ fn main() {
         ws.stats.solid.closed,
         ws.stats.solve.sweeps
     );
-    println!("order     contacts  closed  sweeps/step  max_sweeps  unconverged  ns/contact-update  steps/s  nlgs_share");
-    for order in [SweepOrder::Random, SweepOrder::Coloured, SweepOrder::Sorted] {
+    println!("order         contacts  closed  sweeps/step  max_sweeps  unconverged  ns/contact-update  steps/s  nlgs_share");
+    for order in [
+        SweepOrder::Random,
+        SweepOrder::RandomGrains,
+        SweepOrder::Coloured,
+        SweepOrder::Sorted,
+    ] {
         let mut p = params.clone();
         p.solver.order = order;
         let mut w = world.clone();
@@ -98,7 +103,7 @@ fn main() {
         let wall = t.elapsed().as_secs_f64();
         let nlgs = ws.timers.nlgs.as_secs_f64();
         println!(
-            "{:<9} {:>8} {:>7} {:>12.1} {:>11} {:>12} {:>18.1} {:>8.2} {:>10.2}",
+            "{:<13} {:>8} {:>7} {:>12.1} {:>11} {:>12} {:>18.1} {:>8.2} {:>10.2}",
             format!("{order:?}"),
             contacts / steps,
             ws.stats.solid.closed,

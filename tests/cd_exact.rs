@@ -381,7 +381,7 @@ fn lone_stress_wall_accelerates() {
 /// path, not of answer, when the answer is unique).
 #[test]
 fn every_sweep_order_gives_the_exact_column() {
-    for order in ["sorted", "random", "coloured"] {
+    for order in ["sorted", "random", "random_grains", "coloured"] {
         let list: Vec<_> = (0..6)
             .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
             .collect();

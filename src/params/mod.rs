@@ -9,6 +9,10 @@ pub enum SweepOrder {
     /// One random permutation per step, drawn from the world's solver stream (the paper's
     /// "random order"; avoids a directional bias of a fixed order).
     Random,
+    /// The grains in a random order (one permutation per step), each grain's contacts with
+    /// higher-numbered bodies in key order — the paper's wording, "iterating on all particles in
+    /// a random order"; consecutive updates share a grain, which keeps it in cache.
+    RandomGrains,
     /// Greedy colouring of the contact graph, colours in order, contacts of a colour in key
     /// order: consecutive updates share no particle, which breaks the latency chain.
     Coloured,

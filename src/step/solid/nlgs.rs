@@ -32,6 +32,7 @@ pub fn prepare(world: &mut World, sp: &SolverParams, ws: &mut SolidWorkspace) {
         SweepOrder::Sorted => {}
         SweepOrder::Random => crate::world::rng_shuffle(&mut world.rng.solver, &mut ws.order),
         SweepOrder::Coloured => colour_order(world.particles.len(), ws),
+        SweepOrder::RandomGrains => grain_order(world, ws),
     }
     // Warm start: merge-join the previous step's sorted impulses into the sorted contacts.
     let n = world.particles.len() as u32;
@@ -115,6 +116,31 @@ fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
         let (lo, hi) = v.split_at_mut(i);
         (&mut hi[0], &mut lo[j])
     }
+}
+
+/// Contacts grouped by their lower body id (contiguous in key order), the groups visited in a
+/// random permutation of the grains drawn from the solver stream.
+fn grain_order(world: &mut World, ws: &mut SolidWorkspace) {
+    let n = world.particles.len();
+    // start[i]..start[i+1] are the sorted contacts whose lower id is grain i.
+    ws.colour_mask.clear();
+    ws.colour_mask.resize(n + 1, 0);
+    for &key in &ws.keys {
+        ws.colour_mask[split_key(key).0 as usize + 1] += 1;
+    }
+    for i in 0..n {
+        ws.colour_mask[i + 1] += ws.colour_mask[i];
+    }
+    let mut grains: Vec<u32> = std::mem::take(&mut ws.grain_perm);
+    grains.clear();
+    grains.extend(0..n as u32);
+    crate::world::rng_shuffle(&mut world.rng.solver, &mut grains);
+    ws.order.clear();
+    for &g in &grains {
+        let (s, e) = (ws.colour_mask[g as usize], ws.colour_mask[g as usize + 1]);
+        ws.order.extend(s as u32..e as u32);
+    }
+    ws.grain_perm = grains;
 }
 
 /// Greedy colouring over particles (walls ignored: the sweep is sequential, colouring only
