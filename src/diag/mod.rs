@@ -35,6 +35,7 @@ pub fn section_digests(w: &World) -> Vec<(&'static str, Digest)> {
         ("rng", hash(&w.rng)),
         ("phase", hash(&w.phase)),
         ("pores", hash(&w.pores)),
+        ("averages", hash(&w.averages)),
     ]
 }
 

@@ -13,7 +13,8 @@ pub struct Observables {
     pub extents: [f64; 3],
     pub volume: f64,
     pub solid_fraction: f64,
-    /// Stress on each wall: normal reaction / current area (NaN where the area is 0).
+    /// Stress on each wall: mean normal reaction since the last output row / current area
+    /// (NaN where the area is 0).
     pub wall_stress: Vec<f64>,
     /// Triaxial measures relative to the start of the current phase (NaN without a box):
     /// σ1 from the top wall (z_max), σ3 the mean of the four side walls, q = σ1 − σ3,
@@ -40,7 +41,14 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
     let wall_stress: Vec<f64> = (0..world.walls.len())
         .map(|w| {
             let a = wall_area(world, w);
-            let f = stats.solid.wall_force.get(w).copied().unwrap_or(0.0);
+            // Mean force since the last row (the instantaneous one fluctuates with the walls'
+            // inertia and the solver's residual); the last step's force before any average.
+            let av = &world.averages;
+            let f = if av.steps > 0 && av.time > 0.0 {
+                av.wall_impulse.get(w).copied().unwrap_or(0.0) / av.time
+            } else {
+                stats.solid.wall_force.get(w).copied().unwrap_or(0.0)
+            };
             if a > 0.0 {
                 f / a
             } else {

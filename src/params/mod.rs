@@ -68,4 +68,6 @@ pub struct Params {
     pub solver: SolverParams,
     /// The scenario's phases (settings and stop criteria), applied by stage 0.
     pub phases: Vec<crate::scenario::PhaseSpec>,
+    /// Output interval: averaged observables restart after each multiple of it.
+    pub average_every: u64,
 }

@@ -47,6 +47,7 @@ pub fn build_world(sc: &Scenario) -> Result<World, ScenarioError> {
         rng,
         phase: PhaseState::default(),
         pores: None,
+        averages: Averages::default(),
     })
 }
 

@@ -49,6 +49,7 @@ impl Scenario {
         crate::params::Params {
             solver: self.solver.clone(),
             phases: self.phases.clone(),
+            average_every: self.output.series_every,
         }
     }
 }

@@ -73,6 +73,25 @@ pub enum StepError {
     NonFinite { step: u64, body: usize },
 }
 
+/// Stage 8: adds this step's wall impulses to the output averages, restarting them after a
+/// step that wrote a row.
+fn accumulate(world: &mut World, params: &Params, stats: &StepStats) {
+    let a = &mut world.averages;
+    let every = params.average_every.max(1);
+    if (world.clock.step - 1).is_multiple_of(every) || a.wall_impulse.len() != world.walls.len() {
+        a.wall_impulse.clear();
+        a.wall_impulse.resize(world.walls.len(), 0.0);
+        a.time = 0.0;
+        a.steps = 0;
+    }
+    let dt = world.clock.dt;
+    for (s, f) in a.wall_impulse.iter_mut().zip(&stats.solid.wall_force) {
+        *s += f * dt;
+    }
+    a.time += dt;
+    a.steps += 1;
+}
+
 /// Advances the world by one time step. On error the world is left as it was before the step.
 pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<(), StepError> {
     let sp = &params.solver;
@@ -129,6 +148,7 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
         ws.unconverged_steps += 1;
     }
     world.clock.step += 1;
+    accumulate(world, params, &ws.stats);
     crate::scenario::phases::end_step(world, params);
     Ok(())
 }

@@ -84,6 +84,20 @@ pub struct World {
     /// grains move, paper §2.2, so rebuilding it from later positions would differ).
     #[serde(default)]
     pub pores: Option<crate::geometry::pore::PoreNetwork>,
+    /// Running sums behind the averaged outputs (kept in the state so that a resumed run
+    /// writes the same averages as an uninterrupted one).
+    #[serde(default)]
+    pub averages: Averages,
+}
+
+/// Sums over the steps since the last output row (stage 8 restarts them after a row step).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Averages {
+    /// Σ over steps of each wall's normal reaction impulse Σ P·n.
+    pub wall_impulse: Vec<f64>,
+    /// Σ over steps of dt.
+    pub time: f64,
+    pub steps: u32,
 }
 
 /// Where the run is in its list of phases (DESIGN.md §6).
