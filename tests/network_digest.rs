@@ -1,0 +1,187 @@
+//! Bit-level regression guard for the Delaunay build and the pore-geometry refresh.
+//!
+//! Why: performance work on the kernel, the topology assembly and the refresh must not change a
+//! single id or a single bit of any refreshed value. The reference digests below were computed
+//! with the code as of commit c6bfea4 (before the delaunay-perf optimisations), in the same
+//! session that made those optimisations.
+
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use wetgran::geometry::delaunay::Triangulation;
+use wetgran::geometry::pore::PoreNetwork;
+
+/// FNV-1a over 64-bit words: simple, stable across platforms and Rust versions.
+struct Fnv(u64);
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn word(&mut self, w: u64) {
+        for b in w.to_le_bytes() {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn u32s(&mut self, v: impl IntoIterator<Item = u32>) {
+        let mut n = 0u64;
+        for x in v {
+            self.word(u64::from(x));
+            n += 1;
+        }
+        self.word(n);
+    }
+    fn f64s(&mut self, v: impl IntoIterator<Item = f64>) {
+        let mut n = 0u64;
+        for x in v {
+            self.word(x.to_bits());
+            n += 1;
+        }
+        self.word(n);
+    }
+}
+
+fn unif(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// The benchmark's packing: jittered dilated FCC (φ = 0.55), ids shuffled.
+fn packing(n: usize, seed: u64) -> Vec<[f64; 3]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let s = libm::cbrt(0.740_480_489_693_061 / 0.55);
+    let a = 2.0 * 2f64.sqrt() * s;
+    let m = libm::ceil(libm::cbrt(n as f64 / 4.0)) as usize;
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let half = (s - 1.0) / 3f64.sqrt();
+    let mut pts = Vec::new();
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                for b in &basis {
+                    let mut jit = || (2.0 * unif(&mut rng) - 1.0) * half;
+                    pts.push([
+                        (i as f64 + b[0]) * a + jit(),
+                        (j as f64 + b[1]) * a + jit(),
+                        (k as f64 + b[2]) * a + jit(),
+                    ]);
+                }
+            }
+        }
+    }
+    pts.truncate(n);
+    for i in (1..pts.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        pts.swap(i, j);
+    }
+    pts
+}
+
+fn topo_digest(t: &Triangulation, h: &mut Fnv) {
+    h.word(u64::from(t.num_vertices));
+    h.u32s(t.cells.iter().flatten().copied());
+    h.u32s(t.cell_neighbors.iter().flatten().copied());
+    h.u32s(t.cell_faces.iter().flatten().copied());
+    h.u32s(t.cell_edges.iter().flatten().copied());
+    h.u32s(t.faces.iter().flatten().copied());
+    h.u32s(t.face_cells.iter().flatten().copied());
+    h.u32s(t.edges.iter().flatten().copied());
+    h.u32s(t.edge_ring_offsets.iter().copied());
+    h.u32s(t.edge_ring.iter().copied());
+    h.u32s(t.edge_on_hull.iter().map(|&b| u32::from(b)));
+    h.u32s(t.vertex_cell_offsets.iter().copied());
+    h.u32s(t.vertex_cell_list.iter().copied());
+    h.u32s(t.vertex_on_hull.iter().map(|&b| u32::from(b)));
+}
+
+fn net_digest(net: &PoreNetwork, h: &mut Fnv) {
+    let c = net.cells();
+    h.f64s(c.volume.iter().copied());
+    h.f64s(c.grain_volume.iter().copied());
+    h.f64s(c.pore_volume.iter().copied());
+    h.f64s(c.circumcentre.iter().flatten().copied());
+    h.f64s(c.circumradius.iter().copied());
+    h.f64s(c.pore_radius.iter().copied());
+    h.u32s(c.flags.iter().map(|&x| u32::from(x)));
+    let f = net.faces();
+    h.f64s(f.area.iter().copied());
+    h.f64s(f.void_area.iter().copied());
+    h.f64s(f.throat_radius.iter().copied());
+    h.u32s(f.flags.iter().map(|&x| u32::from(x)));
+    let e = net.edges();
+    h.f64s(e.length.iter().copied());
+    h.f64s(e.gap.iter().copied());
+    let r = net.last_refresh();
+    h.u32s([
+        r.inverted_cells,
+        r.non_delaunay_faces,
+        r.poke_through_cells,
+        r.clamped_cells,
+        r.overlap_cells,
+        r.poke_through_faces,
+    ]);
+}
+
+/// Builds, refreshes at the build positions, then at moved positions (as between time steps,
+/// large enough to make some faces non-Delaunay); digests every stage.
+fn digest(pts: &[[f64; 3]], radius: &[f64], step: f64) -> u64 {
+    let mut h = Fnv::new();
+    let tri = Triangulation::build(pts).expect("triangulates");
+    topo_digest(&tri, &mut h);
+    let mut net = PoreNetwork::new(tri, pts, radius).expect("valid radii");
+    net_digest(&net, &mut h);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let moved: Vec<[f64; 3]> = pts
+        .iter()
+        .map(|p| {
+            let mut d = || (2.0 * unif(&mut rng) - 1.0) * step;
+            [p[0] + d(), p[1] + d(), p[2] + d()]
+        })
+        .collect();
+    net.refresh(&moved, radius).expect("refresh");
+    net_digest(&net, &mut h);
+    h.0
+}
+
+#[test]
+fn equal_radii_packing_digest_is_unchanged() {
+    let pts = packing(5_000, 42);
+    let radius = vec![1.0; pts.len()];
+    let d = digest(&pts, &radius, 0.05);
+    println!("equal radii digest {d:#018x}");
+    assert_eq!(d, EQUAL_RADII);
+}
+
+#[test]
+fn polydisperse_packing_digest_is_unchanged() {
+    let pts = packing(3_000, 43);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let radius: Vec<f64> = pts.iter().map(|_| 0.7 + 0.35 * unif(&mut rng)).collect();
+    let d = digest(&pts, &radius, 0.05);
+    println!("polydisperse digest {d:#018x}");
+    assert_eq!(d, POLYDISPERSE);
+}
+
+/// Degenerate input (cospherical ties everywhere): exercises the symbolic perturbation.
+#[test]
+fn lattice_digest_is_unchanged() {
+    let mut pts = Vec::new();
+    for i in 0..12 {
+        for j in 0..11 {
+            for k in 0..10 {
+                pts.push([i as f64 * 2.5, j as f64 * 2.5, k as f64 * 2.5]);
+            }
+        }
+    }
+    let radius = vec![1.0; pts.len()];
+    let d = digest(&pts, &radius, 1e-3);
+    println!("lattice digest {d:#018x}");
+    assert_eq!(d, LATTICE);
+}
+
+const EQUAL_RADII: u64 = 0xfb16_690f_02df_8dfe;
+const POLYDISPERSE: u64 = 0x605e_f707_11d0_8781;
+const LATTICE: u64 = 0xfb41_a864_9c0d_d93c;
