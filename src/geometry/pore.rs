@@ -304,71 +304,26 @@ impl PoreNetwork {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
-        let mut rep = RefreshReport::default();
         let t = &self.topo;
         // Edges first, then faces, then cells: each length and face area is computed once and
-        // read by the (five or so) cells sharing it.
-        let e = &mut self.edges;
-        for (ei, &[a, b]) in t.edges.iter().enumerate() {
-            let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
-            e.length[ei] = d;
-            e.gap[ei] = d - radius[a as usize] - radius[b as usize];
-        }
-        let f = &mut self.faces;
-        for (fi, tri) in t.faces.iter().enumerate() {
-            let p = tri.map(|v| pos[v as usize].vec3());
-            let r = tri.map(|v| radius[v as usize]);
-            let h = formulas::face_hot(p, r);
-            f.area[fi] = h.area;
-            f.void_area[fi] = h.void_area;
-            f.throat_radius[fi] = h.throat_radius;
-            f.flags[fi] = h.flags;
-            rep.poke_through_faces += u32::from(h.flags & FACE_POKE_THROUGH != 0);
-        }
-        let c = &mut self.cells;
-        for (ci, w) in t.cells.iter().enumerate() {
-            let p = w.map(|v| pos[v as usize].vec3());
-            let r = w.map(|v| radius[v as usize]);
-            let l = t.cell_edges[ci].map(|ei| e.length[ei as usize]);
-            let face2 = t.cell_faces[ci].map(|fi| {
-                let a2 = 2.0 * f.area[fi as usize];
-                a2 * a2
-            });
-            let h = formulas::cell_hot_with(p, r, l, face2);
-            c.volume[ci] = h.volume;
-            c.grain_volume[ci] = h.grain_volume;
-            c.pore_volume[ci] = h.pore_volume;
-            c.circumcentre[ci] = [h.circumcentre.x, h.circumcentre.y, h.circumcentre.z];
-            c.circumradius[ci] = h.circumradius;
-            c.pore_radius[ci] = h.pore_radius;
-            c.flags[ci] = h.flags;
-            rep.inverted_cells += u32::from(h.flags & CELL_INVERTED != 0);
-            rep.poke_through_cells += u32::from(h.flags & CELL_POKE_THROUGH != 0);
-            rep.clamped_cells += u32::from(h.flags & CELL_CLAMPED != 0);
-            rep.overlap_cells += u32::from(h.flags & CELL_OVERLAP != 0);
-        }
-        for (fi, &far) in self.face_far.iter().enumerate() {
-            if far == NONE {
-                continue;
-            }
-            // Float filter on the stored circumsphere. The computed circumcentre's relative error
-            // grows like ε·R³/V; with V ≥ 1e-9·R³ it stays far below the 1e-6 margin, so the
-            // float answer is certain outside that margin. Near ties, inverted and sliver cells
-            // go to the exact predicate.
-            let c0 = t.face_cells[fi][0] as usize;
-            let cc = Vec3::from(c.circumcentre[c0]);
-            let rc = c.circumradius[c0];
-            let r2 = rc * rc;
-            let d2 = (pos[far as usize].vec3() - cc).norm_squared();
-            let well_shaped =
-                c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && c.volume[c0] > 1e-9 * r2 * rc;
-            let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
-                d2 < r2
-            } else {
-                exact_violation(t, pos, c0, far)
-            };
-            rep.non_delaunay_faces += u32::from(violated);
-        }
+        // read by the (five or so) cells sharing it. Each pass is its own function so profiles
+        // attribute costs, and writes through zipped iterators so the outputs need no bounds
+        // checks.
+        refresh_edges(t, pos, radius, &mut self.edges);
+        let mut rep = RefreshReport {
+            poke_through_faces: refresh_faces(t, pos, radius, &mut self.faces),
+            ..RefreshReport::default()
+        };
+        refresh_cells(
+            t,
+            pos,
+            radius,
+            &self.edges,
+            &self.faces,
+            &mut self.cells,
+            &mut rep,
+        );
+        rep.non_delaunay_faces = count_non_delaunay(t, &self.face_far, pos, &self.cells);
         self.last = rep;
         Ok(rep)
     }
@@ -499,6 +454,125 @@ fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreEr
             got,
         })
     }
+}
+
+#[inline(never)]
+fn refresh_edges<P: Point3>(t: &Triangulation, pos: &[P], radius: &[f64], e: &mut EdgeArrays) {
+    let out = e.length.iter_mut().zip(e.gap.iter_mut());
+    for (&[a, b], (len, gap)) in t.edges.iter().zip(out) {
+        let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
+        *len = d;
+        *gap = d - radius[a as usize] - radius[b as usize];
+    }
+}
+
+/// Face pass; returns the number of poke-through faces.
+#[inline(never)]
+fn refresh_faces<P: Point3>(
+    t: &Triangulation,
+    pos: &[P],
+    radius: &[f64],
+    f: &mut FaceArrays,
+) -> u32 {
+    let mut poke = 0;
+    let out = f
+        .area
+        .iter_mut()
+        .zip(f.void_area.iter_mut())
+        .zip(f.throat_radius.iter_mut().zip(f.flags.iter_mut()));
+    for (tri, ((area, void_area), (throat, flags))) in t.faces.iter().zip(out) {
+        let p = tri.map(|v| pos[v as usize].vec3());
+        let r = tri.map(|v| radius[v as usize]);
+        let h = formulas::face_hot(p, r);
+        *area = h.area;
+        *void_area = h.void_area;
+        *throat = h.throat_radius;
+        *flags = h.flags;
+        poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
+    }
+    poke
+}
+
+#[inline(never)]
+fn refresh_cells<P: Point3>(
+    t: &Triangulation,
+    pos: &[P],
+    radius: &[f64],
+    e: &EdgeArrays,
+    f: &FaceArrays,
+    c: &mut CellArrays,
+    rep: &mut RefreshReport,
+) {
+    let topo = t
+        .cells
+        .iter()
+        .zip(t.cell_edges.iter().zip(t.cell_faces.iter()));
+    let out = c
+        .volume
+        .iter_mut()
+        .zip(c.grain_volume.iter_mut().zip(c.pore_volume.iter_mut()))
+        .zip(
+            c.circumcentre
+                .iter_mut()
+                .zip(c.circumradius.iter_mut())
+                .zip(c.pore_radius.iter_mut().zip(c.flags.iter_mut())),
+        );
+    for ((w, (ce, cf)), ((vol, (gv, pv)), ((cc, cr), (pr, fl)))) in topo.zip(out) {
+        let p = w.map(|v| pos[v as usize].vec3());
+        let r = w.map(|v| radius[v as usize]);
+        let l = ce.map(|ei| e.length[ei as usize]);
+        let face2 = cf.map(|fi| {
+            let a2 = 2.0 * f.area[fi as usize];
+            a2 * a2
+        });
+        let h = formulas::cell_hot_with(p, r, l, face2);
+        *vol = h.volume;
+        *gv = h.grain_volume;
+        *pv = h.pore_volume;
+        *cc = [h.circumcentre.x, h.circumcentre.y, h.circumcentre.z];
+        *cr = h.circumradius;
+        *pr = h.pore_radius;
+        *fl = h.flags;
+        rep.inverted_cells += u32::from(h.flags & CELL_INVERTED != 0);
+        rep.poke_through_cells += u32::from(h.flags & CELL_POKE_THROUGH != 0);
+        rep.clamped_cells += u32::from(h.flags & CELL_CLAMPED != 0);
+        rep.overlap_cells += u32::from(h.flags & CELL_OVERLAP != 0);
+    }
+}
+
+/// Interior faces whose far vertex lies strictly inside the circumsphere of the face's lower
+/// cell.
+#[inline(never)]
+fn count_non_delaunay<P: Point3>(
+    t: &Triangulation,
+    face_far: &[u32],
+    pos: &[P],
+    c: &CellArrays,
+) -> u32 {
+    let mut count = 0;
+    for (&far, fc) in face_far.iter().zip(t.face_cells.iter()) {
+        if far == NONE {
+            continue;
+        }
+        // Float filter on the stored circumsphere. The computed circumcentre's relative error
+        // grows like ε·R³/V; with V ≥ 1e-9·R³ it stays far below the 1e-6 margin, so the
+        // float answer is certain outside that margin. Near ties, inverted and sliver cells
+        // go to the exact predicate.
+        let c0 = fc[0] as usize;
+        let cc = Vec3::from(c.circumcentre[c0]);
+        let rc = c.circumradius[c0];
+        let r2 = rc * rc;
+        let d2 = (pos[far as usize].vec3() - cc).norm_squared();
+        let well_shaped =
+            c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && c.volume[c0] > 1e-9 * r2 * rc;
+        let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
+            d2 < r2
+        } else {
+            exact_violation(t, pos, c0, far)
+        };
+        count += u32::from(violated);
+    }
+    count
 }
 
 /// Exact local Delaunay test of cell `c` against vertex `far`, sign-corrected for orientation.

@@ -42,14 +42,17 @@ pub struct Tet {
 const ISPERRBOUND_A: f64 = (16.0 + 224.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
 /// Static bound on the permanent of the insphere determinant when every coordinate difference
 /// is at most M in magnitude: 4 lifts ≤ 3M² times 3 terms ≤ 2M²·M, i.e. 72 M⁵; 1 % margin for
-/// the rounding of the computed permanent.
-const INSPHERE_STATIC: f64 = 72.0 * 1.01 * ISPERRBOUND_A;
+/// the rounding of the computed permanent, 1 % more for the squared comparison.
+const INSPHERE_STATIC: f64 = 72.0 * 1.02 * ISPERRBOUND_A;
+/// Its square, for the square-root-free test in [`insphere_filtered`].
+const INSPHERE_STATIC_SQ: f64 = INSPHERE_STATIC * INSPHERE_STATIC;
 
 /// `insphere(a, b, c, d, e)` with the sign of `robust::insphere`, cheaper in the common case:
 /// the same first-stage determinant (same operations, same order), but certified by a static
 /// bound 72·M⁵·errA instead of Shewchuk's computed permanent; when that bound cannot certify
-/// the sign (near-cospherical points, or |M| outside [1e-50, 1e50] where M⁵ could under- or
-/// overflow) the exact adaptive predicate decides. So the sign is always the exact one.
+/// the sign (near-cospherical points, or a lift outside [1e-50, 1e50] where the squared bound
+/// could under- or overflow) the exact adaptive predicate decides. So the sign is always the
+/// exact one.
 #[inline(always)]
 pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> f64 {
     let aex = a[0] - e[0];
@@ -79,19 +82,17 @@ pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: 
     let clift = cex * cex + cey * cey + cez * cez;
     let dlift = dex * dex + dey * dey + dez * dez;
     let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
-    // Plain compare-and-select max (inputs are finite, so f64::max's NaN handling is not needed).
+    // Every coordinate difference is at most √L in magnitude, L the largest lift, so the
+    // static bound 72·M⁵·errA holds with M² = L. Comparing squares, det² > (72·errA)²·L⁵,
+    // needs no square root and only three max operations (instead of twelve abs and eleven
+    // max); the constant's 2 % margin covers the rounding of det², of L⁵ and of the lifts.
+    // L ≤ 3 M², so the bound is at most 3^2.5 ≈ 16 times looser: still far below the
+    // determinant of any configuration that is not nearly cospherical.
     let mx = |a: f64, b: f64| if a > b { a } else { b };
-    let m = mx(
-        mx(
-            mx(mx(aex.abs(), bex.abs()), mx(cex.abs(), dex.abs())),
-            mx(mx(aey.abs(), bey.abs()), mx(cey.abs(), dey.abs())),
-        ),
-        mx(mx(aez.abs(), bez.abs()), mx(cez.abs(), dez.abs())),
-    );
-    if m > 1e-50 && m < 1e50 {
-        let m2 = m * m;
-        let bound = INSPHERE_STATIC * (m2 * m2 * m);
-        if det > bound || -det > bound {
+    let l = mx(mx(alift, blift), mx(clift, dlift));
+    if l > 1e-50 && l < 1e50 {
+        let l2 = l * l;
+        if det * det > INSPHERE_STATIC_SQ * (l2 * l2 * l) {
             return det;
         }
     }
@@ -127,6 +128,30 @@ const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
     [[1, 3], [0, 3], [0, 0], [0, 1]],
     [[1, 2], [0, 2], [0, 1], [0, 0]],
 ];
+
+/// `NEW_FACES[k]`: for a new tet whose slot k holds the inserted point, each face through that
+/// point as (opposite slot j, the two other slots): a fixed three-entry list, so the pairing
+/// loop has no skipped iteration.
+const NEW_FACES: [[(u8, u8, u8); 3]; 4] = new_faces();
+
+const fn new_faces() -> [[(u8, u8, u8); 3]; 4] {
+    let mut t = [[(0u8, 0u8, 0u8); 3]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let mut m = 0;
+        let mut j = 0;
+        while j < 4 {
+            if j != k {
+                let [s0, s1] = OTHER_TWO[j][k];
+                t[k][m] = (j as u8, s0, s1);
+                m += 1;
+            }
+            j += 1;
+        }
+        k += 1;
+    }
+    t
+}
 
 /// Empty slot of the link table (a real key has a < b, so it never equals this).
 const EMPTY: u64 = u64::MAX;
@@ -392,12 +417,9 @@ impl<'a> Kernel<'a> {
             if let Some(j) = self.t[outer as usize].nb.iter().position(|&x| x == t) {
                 self.t[outer as usize].nb[j] = nt;
             }
-            for (j, others) in OTHER_TWO.iter().enumerate() {
-                if j == k {
-                    continue;
-                }
+            for &(j, s0, s1) in &NEW_FACES[k] {
+                let j = j as usize;
                 // Face opposite slot j contains q and the two vertices at the other slots.
-                let [s0, s1] = others[k];
                 let e = [w[s0 as usize], w[s1 as usize]];
                 let (a, b) = if e[0] < e[1] {
                     (e[0], e[1])
