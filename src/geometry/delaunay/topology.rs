@@ -138,28 +138,24 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
 
     // 4. Faces and edges, enumerated per lowest vertex a in increasing order, then by the
     //    remaining vertices: this is the sorted-tuple order, obtained with small per-vertex
-    //    sorts instead of one large one.
-    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(2 * nc + 8);
-    let mut face_cells: Vec<[u32; 2]> = Vec::with_capacity(2 * nc + 8);
-    let mut cell_faces = vec![[NONE; 4]; nc];
+    //    sorts instead of one large one. Faces come straight from the cells (each from its
+    //    lower cell), edges from the cells around each vertex.
+    let (faces, face_cells, cell_faces) = number_faces(n, &cells, &cell_neighbors)?;
     let mut edges: Vec<[u32; 2]> = Vec::with_capacity(nc + n as usize);
     let mut edge_first_cell: Vec<u32> = Vec::with_capacity(nc + n as usize);
     let mut edge_count: Vec<u32> = Vec::with_capacity(nc + n as usize);
     let mut cell_edges = vec![[NONE; 6]; nc];
-    let mut fbuf: Vec<(u64, u32, u8)> = Vec::new();
     // Unique edge partners b > a of the current vertex, with their first (lowest) cell and
     // cell count; `slot_of[b]` indexes that list while vertex `a` is processed (stamped by a).
     let mut ebuf: Vec<(u32, u32, u32)> = Vec::new();
     let mut stamp = vec![NONE; n as usize];
     let mut slot_of = vec![0u32; n as usize];
     for a in 0..n {
-        fbuf.clear();
         ebuf.clear();
         let lo = vertex_cell_offsets[a as usize] as usize;
         let hi = vertex_cell_offsets[a as usize + 1] as usize;
         for &c in &vertex_cell_list[lo..hi] {
             let w = cells[c as usize];
-            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
             for &b in &w {
                 if b > a {
                     if stamp[b as usize] != a {
@@ -169,43 +165,6 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
                     }
                     ebuf[slot_of[b as usize] as usize].2 += 1;
                 }
-            }
-            for (j, &u) in cell_neighbors[c as usize].iter().enumerate() {
-                if j == ia {
-                    continue;
-                }
-                if u != NONE && u < c {
-                    continue; // listed from the lower cell
-                }
-                let mut o = [0u32; 2];
-                let mut m = 0;
-                for (s, &x) in w.iter().enumerate() {
-                    if s != j && s != ia {
-                        o[m] = x;
-                        m += 1;
-                    }
-                }
-                if o[0] < a || o[1] < a {
-                    continue; // a is not this face's lowest vertex
-                }
-                let (b, d) = (o[0].min(o[1]), o[0].max(o[1]));
-                fbuf.push(((u64::from(b) << 32) | u64::from(d), c, j as u8));
-            }
-        }
-        insertion_sort_by_key(&mut fbuf, |e| e.0);
-        for &(key, c, j) in &fbuf {
-            let f = faces.len() as u32;
-            let tri = [a, (key >> 32) as u32, key as u32];
-            let u = cell_neighbors[c as usize][j as usize];
-            faces.push(tri);
-            face_cells.push([c, u]);
-            cell_faces[c as usize][j as usize] = f;
-            if u != NONE {
-                let back = cell_neighbors[u as usize]
-                    .iter()
-                    .position(|&x| x == c)
-                    .ok_or_else(|| DelaunayError::Internal("face without back link".into()))?;
-                cell_faces[u as usize][back] = f;
             }
         }
         insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
@@ -299,6 +258,78 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         vertex_cell_list,
         vertex_on_hull,
     })
+}
+
+/// Faces in sorted-triple order, their cells `[lower, higher]` and the face id of every cell
+/// slot. Each face is listed once, by its lower cell (or its only cell on the hull); a counting
+/// sort on the lowest vertex then a short insertion sort per vertex on the other two gives the
+/// sorted order in linear time.
+#[allow(clippy::type_complexity)]
+fn number_faces(
+    n: u32,
+    cells: &[[u32; 4]],
+    nbs: &[[u32; 4]],
+) -> Result<(Vec<[u32; 3]>, Vec<[u32; 2]>, Vec<[u32; 4]>), DelaunayError> {
+    // Stored cells are sorted but for a possible swap of the last two slots, so the face
+    // opposite slot j has lowest vertex w[1] (j = 0) or w[0], and its other two vertices are
+    // (min, max) of the remaining pair.
+    let owner = |c: usize, j: usize| {
+        let u = nbs[c][j];
+        u == NONE || u as usize > c
+    };
+    let lowest = |w: &[u32; 4], j: usize| if j == 0 { w[1] } else { w[0] };
+    let mut start = vec![0u32; n as usize + 1];
+    for (c, w) in cells.iter().enumerate() {
+        for j in 0..4 {
+            if owner(c, j) {
+                start[lowest(w, j) as usize + 1] += 1;
+            }
+        }
+    }
+    for i in 0..n as usize {
+        start[i + 1] += start[i];
+    }
+    let nf = start[n as usize] as usize;
+    let mut fill = start.clone();
+    let mut keyed = vec![(0u64, 0u32, 0u8); nf];
+    for (c, w) in cells.iter().enumerate() {
+        for j in 0..4 {
+            if !owner(c, j) {
+                continue;
+            }
+            let (b, d) = match j {
+                0 | 1 => (w[2].min(w[3]), w[2].max(w[3])),
+                2 => (w[1], w[3]),
+                _ => (w[1], w[2]),
+            };
+            let slot = &mut fill[lowest(w, j) as usize];
+            keyed[*slot as usize] = ((u64::from(b) << 32) | u64::from(d), c as u32, j as u8);
+            *slot += 1;
+        }
+    }
+    drop(fill);
+    let mut faces = Vec::with_capacity(nf);
+    let mut face_cells = Vec::with_capacity(nf);
+    let mut cell_faces = vec![[NONE; 4]; cells.len()];
+    for a in 0..n as usize {
+        let bucket = &mut keyed[start[a] as usize..start[a + 1] as usize];
+        insertion_sort_by_key(bucket, |e| e.0);
+        for &(key, c, j) in bucket.iter() {
+            let f = faces.len() as u32;
+            let u = nbs[c as usize][j as usize];
+            faces.push([a as u32, (key >> 32) as u32, key as u32]);
+            face_cells.push([c, u]);
+            cell_faces[c as usize][j as usize] = f;
+            if u != NONE {
+                let back = nbs[u as usize]
+                    .iter()
+                    .position(|&x| x == c)
+                    .ok_or_else(|| DelaunayError::Internal("face without back link".into()))?;
+                cell_faces[u as usize][back] = f;
+            }
+        }
+    }
+    Ok((faces, face_cells, cell_faces))
 }
 
 /// Sorts a short slice by a unique integer key. Per-vertex lists hold a few dozen entries,
