@@ -263,6 +263,7 @@ impl<'a> Kernel<'a> {
     /// with λ_i = 0. This is a consistent perturbation (a regular triangulation with infinitesimal
     /// weights), so the result is a valid Delaunay triangulation without flat cells; lower
     /// index first reproduces TetGen's cell counts on lattices.
+    #[inline(always)]
     fn in_sphere_sos(&self, t: [u32; 4], qi: u32) -> bool {
         let q = self.pts[qi as usize];
         let pt = |i: u32| self.pts[i as usize];
@@ -270,6 +271,15 @@ impl<'a> Kernel<'a> {
         if s != 0.0 {
             return s > 0.0;
         }
+        self.in_sphere_tie(t, qi)
+    }
+
+    /// The symbolic-perturbation tie break of [`Kernel::in_sphere_sos`]: rare, so kept out of
+    /// line to leave the inlined fast path small.
+    #[cold]
+    #[inline(never)]
+    fn in_sphere_tie(&self, t: [u32; 4], qi: u32) -> bool {
+        let q = self.pts[qi as usize];
         let mut slots = [0usize, 1, 2, 3];
         slots.sort_unstable_by_key(|&i| t[i]);
         for &i in &slots {
@@ -284,6 +294,7 @@ impl<'a> Kernel<'a> {
         false
     }
 
+    #[inline(always)]
     fn conflicts(&self, t: u32, qi: u32) -> bool {
         let q = self.pts[qi as usize];
         let v = self.t[t as usize].v;

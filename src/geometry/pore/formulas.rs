@@ -153,7 +153,9 @@ pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) ->
     let v6 = -det;
     let mut flags = 0u8;
     let mut inverted = v6 <= 0.0;
-    let lmax = l.iter().fold(0.0f64, |m, &x| m.max(x));
+    // Compare-and-select max: the same value as `f64::max` here (lengths are never -0.0, and a
+    // NaN length is skipped by both), without its NaN bookkeeping.
+    let lmax = l.iter().fold(0.0f64, |m, &x| if x > m { x } else { m });
     // Near-flat: let the exact predicate decide the sign (the float det may round either way).
     if v6.abs() <= 1e-12 * lmax * lmax * lmax {
         inverted = orient_exact(p) <= 0.0;
@@ -165,9 +167,18 @@ pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) ->
     let l2 = l.map(|x| x * x);
     // Edge index of the pair (i, j), i < j, in LOCAL_EDGES order.
     const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
-    for (k, pair) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
-        if l[k] < (r[pair[0]] + r[pair[1]]) * (1.0 - OVERLAP_TOLERANCE) {
+    let equal = r[0] == r[1] && r[1] == r[2] && r[2] == r[3];
+    if equal {
+        // Every pair has the same threshold, computed by the same expression.
+        let touch = (r[0] + r[0]) * (1.0 - OVERLAP_TOLERANCE);
+        if l.iter().any(|&x| x < touch) {
             flags |= CELL_OVERLAP;
+        }
+    } else {
+        for (k, pair) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
+            if l[k] < (r[pair[0]] + r[pair[1]]) * (1.0 - OVERLAP_TOLERANCE) {
+                flags |= CELL_OVERLAP;
+            }
         }
     }
     // Van Oosterom–Strackee per vertex: tan(Ω/2) = N / D with N = |6V| for every vertex and
@@ -181,7 +192,7 @@ pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) ->
         let yz = 0.5 * (l2[ey] + l2[ez] - l2[EI[o[1]][o[2]]]);
         *d = l[ex] * l[ey] * l[ez] + xy * l[ez] + xz * l[ey] + yz * l[ex];
     }
-    let grain_volume = if r[0] == r[1] && r[1] == r[2] && r[2] == r[3] {
+    let grain_volume = if equal {
         // Σ Ω_v / 2 = arg Π_v (D_v + iN), in [0, π) because the solid angles of a tet sum to
         // less than 2π: one atan2 instead of four. Every factor is scaled by 1/lmax³ (a positive
         // scale does not change the argument) to keep the product of four cubes in range.
