@@ -552,4 +552,42 @@ mod tests {
         }
         assert_eq!(tested, 20_000);
     }
+
+    /// The squared static bound is used only while the largest lift is in [1e-50, 1e50]; near
+    /// both ends of that range (coordinates around 1e±25) the sign must still be exact.
+    #[test]
+    fn filtered_insphere_is_exact_near_the_range_limits() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for scale in [3e-26, 1e-25, 1e-24, 1e24, 1e25, 3e25] {
+            for k in 0..2000 {
+                let mut pts = [[0.0f64; 3]; 5];
+                for p in pts.iter_mut() {
+                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
+                    let s = (1.0 - u * u).sqrt();
+                    *p = [
+                        scale * s * libm::cos(v),
+                        scale * s * libm::sin(v),
+                        scale * u,
+                    ];
+                }
+                if k % 2 == 1 {
+                    let f = 1.0 + (next() - 0.5) * 1e-13;
+                    pts[4] = pts[4].map(|x| x * f);
+                }
+                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
+                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
+                assert_eq!(
+                    exact.signum() as i32 * i32::from(exact != 0.0),
+                    fast.signum() as i32 * i32::from(fast != 0.0),
+                    "scale {scale:e}, case {k}"
+                );
+            }
+        }
+    }
 }
