@@ -92,7 +92,8 @@ fn accumulate(world: &mut World, params: &Params, stats: &StepStats) {
     a.steps += 1;
 }
 
-/// Advances the world by one time step. On error the world is left as it was before the step.
+/// Advances the world by one time step. On error the world is left in a valid state before
+/// the step's solid stages (at most the phase settings of stage 0 applied).
 pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<(), StepError> {
     let sp = &params.solver;
     if crate::scenario::phases::finished(world, params) {
@@ -100,13 +101,11 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
             step: world.clock.step,
         });
     }
-    let before = (
-        world.rng.solver.clone(),
-        world.phase.clone(),
-        world.law.clone(),
-        world.walls.clone(),
-    );
+    // Stage 0 leaves a valid between-steps state (applying a phase's settings is idempotent and
+    // the uninterrupted run applies them too), so on a failed step only the solver stream
+    // needs restoring — and nothing is allocated per step for it.
     crate::scenario::phases::begin_step(world, params);
+    let rng_before = world.rng.solver.clone();
 
     let t = Instant::now();
     solid::detect::detect(world, sp, &mut ws.solid);
@@ -123,7 +122,7 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
 
     let t = Instant::now();
     if let Some(body) = solid::integrate::first_non_finite(&ws.solid) {
-        (world.rng.solver, world.phase, world.law, world.walls) = before;
+        world.rng.solver = rng_before;
         return Err(StepError::NonFinite {
             step: world.clock.step,
             body,

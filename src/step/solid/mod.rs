@@ -58,7 +58,7 @@ pub struct SolidWorkspace {
     /// The same rows in sorted order (scratch for the warm-start merge and write-back).
     pub rows_sorted: Vec<Row>,
     pub bodies: Vec<Body>,
-    /// Grain permutation scratch of the random-grains order.
+    /// Grain permutation of the random-grains order; colour offsets of the coloured order.
     pub grain_perm: Vec<u32>,
     /// Colouring scratch (per particle bit masks; per-grain offsets for the grain order).
     pub colour_mask: Vec<u64>,

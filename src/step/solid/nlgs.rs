@@ -174,7 +174,9 @@ fn colour_order(n_particles: usize, ws: &mut SolidWorkspace) {
         ws.colour_of.push(c);
     }
     // Counting sort of contact indices by colour (stable: key order within a colour).
-    let mut start = vec![0u32; max_colour as usize + 2];
+    let mut start = std::mem::take(&mut ws.grain_perm);
+    start.clear();
+    start.resize(max_colour as usize + 2, 0);
     for &c in &ws.colour_of {
         start[c as usize + 1] += 1;
     }
@@ -185,6 +187,7 @@ fn colour_order(n_particles: usize, ws: &mut SolidWorkspace) {
         ws.order[start[c as usize] as usize] = k as u32;
         start[c as usize] += 1;
     }
+    ws.grain_perm = start;
 }
 
 /// Sweeps until converged or `max_sweeps`.
