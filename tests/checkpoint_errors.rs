@@ -73,3 +73,36 @@ fn trailing_bytes_and_scenario_mismatch() {
     let e = checkpoint::load(&dir.join("missing.wgc")).unwrap_err();
     assert!(matches!(e, CheckpointError::Io { .. }));
 }
+
+/// A NaN appearing mid-run stops the run with a diagnostic and a loadable last good checkpoint
+/// whose state is the one before the failing step.
+#[test]
+fn nan_mid_run_leaves_a_last_good_checkpoint() {
+    let dir = temp_dir("nan-run");
+    let sc = wetgran::scenario::Scenario::parse(SMALL_POUR, "small").unwrap();
+    let mut r = wetgran::run::Runner::new(sc, &dir).unwrap();
+    r.world
+        .coupling
+        .body_forces
+        .push(wetgran::world::BodyForce {
+            particle: 3,
+            force: wetgran::math::Vec3::new(0.0, f64::NAN, 0.0),
+        });
+    let e = r.run(&Default::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("non-finite") && msg.contains("last_good.wgc"),
+        "{msg}"
+    );
+    let ck = checkpoint::load(&dir.join("checkpoints/last_good.wgc")).unwrap();
+    assert_eq!(ck.world.clock.step, 0);
+    assert!(ck
+        .world
+        .particles
+        .pos
+        .iter()
+        .all(|p| p.iter().all(|x| x.is_finite())));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(s["error"].as_str().unwrap().contains("non-finite"));
+}
