@@ -36,6 +36,7 @@ pub fn section_digests(w: &World) -> Vec<(&'static str, Digest)> {
         ("phase", hash(&w.phase)),
         ("pores", hash(&w.pores)),
         ("averages", hash(&w.averages)),
+        ("liquid", hash(&w.liquid)),
     ]
 }
 

@@ -70,4 +70,6 @@ pub struct Params {
     pub phases: Vec<crate::scenario::PhaseSpec>,
     /// Output interval: averaged observables restart after each multiple of it.
     pub average_every: u64,
+    /// Pendular liquid settings (None = dry).
+    pub liquid: Option<crate::scenario::LiquidSpec>,
 }

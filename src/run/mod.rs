@@ -217,6 +217,8 @@ impl Runner {
             ",{},{},{},{},{},{},{}",
             o.eps_a, o.eps_v, o.sigma1, o.sigma3, o.q, o.coordination, o.non_rattlers
         );
+        let b = s.bridges.unwrap_or_default();
+        let _ = write!(row, ",{},{}", b.bridges, b.volume_error);
         for (w, st) in o.wall_stress.iter().enumerate() {
             let _ = write!(row, ",{},{}", self.world.walls[w].offset, st);
         }
@@ -440,7 +442,7 @@ pub fn block_mean(x: &[f64], blocks: usize) -> (Option<f64>, Option<f64>) {
 
 fn series_header(walls: &[String]) -> String {
     let mut h = String::from(
-        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers",
+        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers,bridges,liquid_volume_error",
     );
     for w in walls {
         let _ = write!(h, ",{w}_pos,{w}_stress");

@@ -48,6 +48,7 @@ pub fn build_world(sc: &Scenario) -> Result<World, ScenarioError> {
         phase: PhaseState::default(),
         pores: None,
         averages: Averages::default(),
+        liquid: None,
     })
 }
 

@@ -27,6 +27,9 @@ pub struct Scenario {
     pub phases: Vec<PhaseSpec>,
     #[serde(default)]
     pub output: OutputSpec,
+    /// Pendular liquid (films, bridges at contacts, Willett forces, rupture d3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub liquid: Option<LiquidSpec>,
     /// Triaxial measurement (q_max over an axial-strain window of the shear phase).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub triaxial: Option<TriaxialSpec>,
@@ -45,6 +48,44 @@ pub struct TriaxialSpec {
     /// Liquid content W_c of the run (0 = dry), reported with q_max.
     #[serde(default)]
     pub liquid_content: f64,
+}
+
+/// Pendular liquid settings (paper §2.2.1, brief liquid_model.md §3.1, §6 d3, §7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LiquidSpec {
+    /// The phase at whose start every grain gets its film (default: the first phase).
+    #[serde(default)]
+    pub start_phase: Option<String>,
+    /// Film volume put on each grain (bridges then form from films at contacts).
+    pub film_volume: f64,
+    #[serde(default = "default_theta")]
+    pub contact_angle_deg: f64,
+    #[serde(default = "default_gamma")]
+    pub surface_tension: f64,
+    /// Willett's linear coefficient: `willett2000` (1.05, default) or `paper_printed` (0.5).
+    #[serde(default)]
+    pub willett_coefficient: crate::step::liquid::laws::willett2000::WillettCoefficient,
+    /// No structure on a grain whose centre is closer than this × its radius to a wall.
+    #[serde(default = "default_exclusion")]
+    pub wall_exclusion_radii: f64,
+    /// A bridge forms when the surface gap is at most this × the smaller radius (CD keeps
+    /// contacts at zero gap).
+    #[serde(default = "default_formation_gap")]
+    pub formation_gap: f64,
+}
+
+fn default_theta() -> f64 {
+    5.0
+}
+fn default_gamma() -> f64 {
+    1.0
+}
+fn default_exclusion() -> f64 {
+    2.0
+}
+fn default_formation_gap() -> f64 {
+    1e-9
 }
 
 fn default_window() -> [f64; 2] {

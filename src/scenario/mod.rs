@@ -50,6 +50,7 @@ impl Scenario {
             solver: self.solver.clone(),
             phases: self.phases.clone(),
             average_every: self.output.series_every,
+            liquid: self.liquid.clone(),
         }
     }
 }

@@ -20,10 +20,20 @@ pub fn begin_step(world: &mut World, params: &Params) {
     let Some(spec) = params.phases.get(world.phase.index as usize) else {
         return;
     };
-    apply(world, spec);
+    apply(world, spec, params);
 }
 
-fn apply(world: &mut World, spec: &PhaseSpec) {
+fn apply(world: &mut World, spec: &PhaseSpec, params: &Params) {
+    // Put the liquid in at the start of its phase (default: the first phase).
+    if let Some(l) = &params.liquid {
+        let starts_here = match &l.start_phase {
+            Some(name) => name == &spec.name,
+            None => world.phase.index == 0,
+        };
+        if starts_here && world.liquid.is_none() {
+            world.liquid = Some(crate::step::events::bridges::wet(world, l));
+        }
+    }
     let ext = box_extents(world);
     let extents = [
         ext[0].unwrap_or(0.0),

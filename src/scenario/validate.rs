@@ -369,6 +369,23 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             }
         }
     }
+    if let Some(l) = &sc.liquid {
+        if let Some(p) = &l.start_phase {
+            if !sc.phases.iter().any(|x| &x.name == p) {
+                c.fail("liquid.start_phase", format!("no phase named `{p}`"));
+            }
+        }
+        c.non_negative("liquid.film_volume", l.film_volume);
+        if !(l.contact_angle_deg >= 0.0 && l.contact_angle_deg < 90.0) {
+            c.fail(
+                "liquid.contact_angle_deg",
+                format!("must lie in [0, 90) (got {})", l.contact_angle_deg),
+            );
+        }
+        c.positive("liquid.surface_tension", l.surface_tension);
+        c.non_negative("liquid.wall_exclusion_radii", l.wall_exclusion_radii);
+        c.non_negative("liquid.formation_gap", l.formation_gap);
+    }
     if let Some(t) = &sc.triaxial {
         if !sc.phases.iter().any(|p| p.name == t.shear_phase) {
             c.fail(

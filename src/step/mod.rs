@@ -46,6 +46,8 @@ impl StageTimers {
 pub struct StepStats {
     pub solve: SolveReport,
     pub solid: SolidStats,
+    /// Bridge events of this step (None when dry).
+    pub bridges: Option<events::bridges::BridgeStats>,
     /// Pore-network refresh of this step (None without a network).
     pub network: Option<crate::geometry::pore::RefreshReport>,
 }
@@ -54,6 +56,7 @@ pub struct StepStats {
 #[derive(Default, Debug)]
 pub struct Workspace {
     pub solid: solid::SolidWorkspace,
+    pub bridges: events::bridges::BridgeScratch,
     pub stats: StepStats,
     pub timers: StageTimers,
     /// Solver totals over the run (for summaries).
@@ -63,6 +66,8 @@ pub struct Workspace {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StepError {
+    #[error("liquid volume not conserved in step {step}: relative error {relative_error:e}")]
+    LiquidNotConserved { step: u64, relative_error: f64 },
     #[error("pore network refresh failed in step {step}: {message}")]
     Network { step: u64, message: String },
     #[error("the run has finished its last phase at step {step}")]
@@ -139,8 +144,17 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     ws.timers.liquid += t.elapsed();
 
     let t = Instant::now();
-    events::resolve(world, params);
+    ws.stats.bridges = events::resolve(world, params, &ws.solid.keys, &mut ws.bridges);
     ws.timers.events += t.elapsed();
+    if let Some(b) = ws.stats.bridges {
+        // Liquid volume is an invariant: Σ film + Σ bridges = total, to round-off.
+        if b.volume_error.abs() > 1e-12 {
+            return Err(StepError::LiquidNotConserved {
+                step: world.clock.step,
+                relative_error: b.volume_error,
+            });
+        }
+    }
 
     ws.total_sweeps += ws.stats.solve.sweeps as u64;
     if !ws.stats.solve.converged {

@@ -5,11 +5,13 @@
 //! never `usize`, so a checkpoint reads the same on any platform.
 
 mod contacts;
+mod liquid;
 mod particles;
 mod rng;
 mod walls;
 
 pub use contacts::{key as contact_key, split as split_key, ContactKey, Contacts};
+pub use liquid::{Bridge, Liquid};
 pub use particles::Particles;
 pub use rng::Rngs;
 pub use walls::{AreaMode, Wall, WallControl};
@@ -88,6 +90,9 @@ pub struct World {
     /// writes the same averages as an uninterrupted one).
     #[serde(default)]
     pub averages: Averages,
+    /// Pendular liquid (films and bridges), from the phase that puts it in; None when dry.
+    #[serde(default)]
+    pub liquid: Option<Liquid>,
 }
 
 /// Sums over the steps since the last output row (stage 8 restarts them after a row step).

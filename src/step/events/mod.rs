@@ -1,7 +1,22 @@
-//! Stage 7: instability events (bridge formation and rupture, i1–i4, d1–d3) and their log.
-//! No liquid model is attached to a world yet, so there is nothing to resolve.
+//! Stage 7: instability events. So far the pendular ones: bridge formation at contact and
+//! rupture d3 (with redistribution), then the capillary forces for the next step. A dry
+//! world does nothing here.
+
+pub mod bridges;
 
 use crate::params::Params;
 use crate::world::World;
 
-pub fn resolve(_world: &mut World, _params: &Params) {}
+/// Returns the bridge statistics of this step (None when dry).
+pub fn resolve(
+    world: &mut World,
+    params: &Params,
+    candidates: &[u64],
+    scratch: &mut bridges::BridgeScratch,
+) -> Option<bridges::BridgeStats> {
+    let l = params.liquid.as_ref()?;
+    world.liquid.as_ref()?;
+    let stats = bridges::resolve(world, l, candidates, scratch);
+    bridges::capillary_forces(world, l);
+    Some(stats)
+}

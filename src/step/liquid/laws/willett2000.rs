@@ -41,6 +41,7 @@ use std::f64::consts::PI;
 
 /// The linear coefficient `c` of the force denominator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum WillettCoefficient {
     /// c = 1.05: Willett et al. 2000 eq. (12) in the full separation (default).
     #[default]

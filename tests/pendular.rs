@@ -1,0 +1,173 @@
+//! Pendular liquid: bridge formation from films, rupture d3 with redistribution, capillary
+//! forces on the grains, conservation of liquid volume.
+
+mod common;
+use common::*;
+use wetgran::math::Vec3;
+use wetgran::world::contact_key;
+
+const LIQUID: &str = "[liquid]\nfilm_volume = 0.01\nwall_exclusion_radii = 0.0\n";
+
+fn grains(list: &[(f64, f64, f64, bool, f64)]) -> String {
+    let mut s = String::from("[particles]\nkind = \"list\"\n");
+    for (x, y, z, fixed, vx) in list {
+        s += &format!("[[particles.grains]]\npos = [{x}, {y}, {z}]\nradius = 1.0\nfixed = {fixed}\nvel = [{vx}, 0.0, 0.0]\n");
+    }
+    s
+}
+
+fn bridge(w: &wetgran::world::World, i: u32, j: u32) -> Option<f64> {
+    let l = w.liquid.as_ref().unwrap();
+    l.bridges
+        .iter()
+        .find(|b| b.key == contact_key(i, j))
+        .map(|b| b.volume)
+}
+
+/// Films go into the bridges forming at contact (shared over the bridges forming on a grain);
+/// a rupture gives half of the volume to each grain, shared over its other bridges, or to its
+/// film when it has none. Volumes exact.
+#[test]
+fn formation_and_rupture_redistribute_exactly() {
+    let toml = format!(
+        "name = \"p\"\ndt = 0.01\n{LIQUID}{}\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 100 }}\n",
+        grains(&[(0.0, 0.0, 0.0, true, 0.0), (2.0, 0.0, 0.0, false, 5.0), (0.0, 2.0, 0.0, true, 0.0)])
+    );
+    let (mut w, p, mut ws) = setup(&toml);
+    // Grain 1 leaves at once: hold it for the first step so that both bridges form.
+    w.particles.vel[1] = Vec3::zeros();
+    advance(&mut w, &p, &mut ws, 1);
+    let f = 0.01;
+    let v01 = f / 2.0 + f / 1.0;
+    assert_eq!(bridge(&w, 0, 1), Some(v01));
+    assert_eq!(bridge(&w, 0, 2), Some(f / 2.0 + f / 1.0));
+    assert_eq!(w.liquid.as_ref().unwrap().film, vec![0.0; 3]);
+    // Capillary forces for the next step: Willett at contact, 2πR cos θ.
+    let pf = &w.coupling.pair_forces;
+    assert_eq!(pf.len(), 2);
+    assert!(
+        rel(
+            pf[0].attraction,
+            2.0 * std::f64::consts::PI * (5f64.to_radians()).cos()
+        ) < 1e-12
+    );
+    // Now pull grain 1 away fast: bridge (0,1) ruptures at Willett's S_c.
+    w.particles.vel[1] = Vec3::new(5.0, 0.0, 0.0);
+    let mut steps = 0;
+    while bridge(&w, 0, 1).is_some() {
+        advance(&mut w, &p, &mut ws, 1);
+        steps += 1;
+        assert!(steps < 100, "bridge never ruptured");
+    }
+    let gap = (w.particles.pos[1] - w.particles.pos[0]).norm() - 2.0;
+    let th = 5f64.to_radians();
+    let sc = (1.0 + th / 2.0) * (v01.cbrt() + v01.cbrt() * v01.cbrt() / 10.0);
+    assert!(gap >= sc * (1.0 - 1e-9), "ruptured at gap {gap} < S_c {sc}");
+    assert_eq!(bridge(&w, 0, 2), Some(v01 / 2.0 + (f / 2.0 + f)));
+    assert_eq!(w.liquid.as_ref().unwrap().film, vec![0.0, v01 / 2.0, 0.0]);
+    assert_eq!(ws.stats.bridges.unwrap().ruptured, 1);
+}
+
+/// Two grains held by a bridge against a pulling force stay together below the bridge force
+/// (2πRγ cos θ at contact) and separate above it.
+#[test]
+fn bridge_holds_below_its_force_and_lets_go_above() {
+    let f_bridge = 2.0 * std::f64::consts::PI * (5f64.to_radians()).cos();
+    for (pull, holds) in [(0.97 * f_bridge, true), (1.03 * f_bridge, false)] {
+        let toml = format!(
+            "name = \"p\"\ndt = 0.01\n[solver]\ntolerance = 1e-12\nmax_norm_tolerance = 1e-10\ncheck_interval = 1\nmin_sweeps = 1\nmax_sweeps = 1000\n{LIQUID}{}\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 500 }}\n",
+            grains(&[(0.0, 0.0, 0.0, true, 0.0), (2.0, 0.0, 0.0, false, 0.0)])
+        );
+        let (mut w, p, mut ws) = setup(&toml);
+        advance(&mut w, &p, &mut ws, 1);
+        assert!(bridge(&w, 0, 1).is_some());
+        w.coupling.body_forces.push(wetgran::world::BodyForce {
+            particle: 1,
+            force: Vec3::new(pull, 0.0, 0.0),
+        });
+        advance(&mut w, &p, &mut ws, 300);
+        let gap = (w.particles.pos[1] - w.particles.pos[0]).norm() - 2.0;
+        if holds {
+            assert!(
+                gap.abs() < 1e-12 && bridge(&w, 0, 1).is_some(),
+                "pull {pull}: gap {gap}"
+            );
+        } else {
+            assert!(
+                gap > 0.1 && bridge(&w, 0, 1).is_none(),
+                "pull {pull}: gap {gap}"
+            );
+            // The bridge's volume went back to the two films, half each.
+            let film = &w.liquid.as_ref().unwrap().film;
+            assert_eq!(film[0], film[1]);
+            assert!(rel(film[0] + film[1], 0.02) < 1e-15);
+        }
+    }
+}
+
+/// A small wet pour: bridges form and break, the liquid volume is conserved to round-off at
+/// every step (the step itself refuses a violation), and the run is bitwise reproducible and
+/// resumable with liquid in the state.
+#[test]
+fn wet_pour_conserves_liquid_and_resumes_exactly() {
+    let toml = r#"
+name = "wet-gas"
+seed = 3
+dt = 0.002
+[material]
+friction = 0.3
+[solver]
+tolerance = 1e-5
+max_norm_tolerance = 1e-3
+max_sweeps = 300
+[walls.box]
+min = [0.0, 0.0, 0.0]
+max = [5.0, 5.0, 5.0]
+[particles]
+kind = "random"
+count = 60
+radius = 0.5
+min = [0.0, 0.0, 0.0]
+max = [5.0, 5.0, 5.0]
+max_speed = 1.5
+[[phases]]
+name = "collide"
+stop = { max_steps = 300 }
+[liquid]
+film_volume = 0.002
+wall_exclusion_radii = 0.0
+"#;
+    let run = |k: Option<u64>| {
+        let (mut w, p, mut ws) = setup(toml);
+        let mut digests = Vec::new();
+        let (mut formed, mut ruptured) = (0, 0);
+        for s in 0..300u64 {
+            if Some(s) == k {
+                let b = wetgran::io::checkpoint::encode(
+                    &wetgran::io::checkpoint::header_for(&w, "x", "h", "p"),
+                    &w,
+                    "t",
+                );
+                w = wetgran::io::checkpoint::decode(&b, "mem").unwrap().world;
+                ws = wetgran::step::Workspace::default();
+            }
+            wetgran::step::step(&mut w, &p, &mut ws).unwrap();
+            let b = ws.stats.bridges.unwrap();
+            assert!(b.volume_error.abs() < 1e-12);
+            formed += b.formed;
+            ruptured += b.ruptured;
+            digests.push(wetgran::diag::world_digest(&w));
+        }
+        (digests, formed, ruptured)
+    };
+    let (a, formed, ruptured) = run(None);
+    eprintln!("formed {formed}, ruptured {ruptured}");
+    assert!(formed > 20, "formed {formed}");
+    assert!(ruptured > 0, "ruptured {ruptured}");
+    let (b, _, _) = run(Some(137));
+    assert_eq!(a, b);
+    // A dry scene carries no liquid and its event stage does nothing.
+    let (mut w, p, mut ws) = setup(SMALL_POUR);
+    advance(&mut w, &p, &mut ws, 3);
+    assert!(w.liquid.is_none() && ws.stats.bridges.is_none());
+}
