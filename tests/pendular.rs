@@ -171,3 +171,59 @@ wall_exclusion_radii = 0.0
     advance(&mut w, &p, &mut ws, 3);
     assert!(w.liquid.is_none() && ws.stats.bridges.is_none());
 }
+
+/// The wetting phase condenses exactly W_c · V_void into bridges at the force-carrying contacts
+/// of grains away from the walls, and the wet shear then conserves it.
+#[test]
+fn wetting_reaches_the_target_liquid_content_exactly() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/triaxial_small_wet.toml"
+    ))
+    .unwrap()
+    .replace(
+        "max_steps = 2500, min_steps = 300",
+        "max_steps = 300, min_steps = 300",
+    );
+    let (mut w, p, mut ws) = setup(&text);
+    while !w.phase.ended {
+        advance(&mut w, &p, &mut ws, 1);
+    }
+    assert!(w.liquid.is_none(), "dry during compaction");
+    let ext = wetgran::step::solid::detect::box_extents(&w);
+    let v_void = ext[0].unwrap() * ext[1].unwrap() * ext[2].unwrap() - w.particles.volume();
+    let n = w.particles.len() as u32;
+    let eligible = |i: u32| {
+        w.walls
+            .iter()
+            .all(|wall| wall.distance(&w.particles.pos[i as usize]) >= 2.0)
+    };
+    let expected: Vec<u64> = w
+        .contacts
+        .keys
+        .iter()
+        .copied()
+        .filter(|&k| {
+            let (i, j) = wetgran::world::split_key(k);
+            j < n && eligible(i) && eligible(j)
+        })
+        .collect();
+    advance(&mut w, &p, &mut ws, 1);
+    let liq = w.liquid.as_ref().expect("wet from the shear phase on");
+    assert!(
+        rel(liq.total, 0.01 * v_void) < 1e-14,
+        "{} vs {}",
+        liq.total,
+        0.01 * v_void
+    );
+    assert!(expected.len() > 20, "{} bridges", expected.len());
+    let keys: Vec<u64> = liq.bridges.iter().map(|b| b.key).collect();
+    // The first wet step may already form or break a few bridges at the edges of the contact set.
+    let common = keys
+        .iter()
+        .filter(|k| expected.binary_search(k).is_ok())
+        .count();
+    assert!(common as f64 >= 0.9 * expected.len() as f64);
+    advance(&mut w, &p, &mut ws, 50);
+    assert!(ws.stats.bridges.unwrap().volume_error.abs() < 1e-12);
+}

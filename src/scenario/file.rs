@@ -58,14 +58,22 @@ pub struct LiquidSpec {
     #[serde(default)]
     pub start_phase: Option<String>,
     /// Film volume put on each grain (bridges then form from films at contacts).
+    #[serde(default)]
     pub film_volume: f64,
+    /// Target liquid content W_c = V_liquid / V_void (paper §2.3): when given, the liquid is
+    /// condensed into bridges at every force-carrying contact of eligible grains when the
+    /// liquid phase starts, equal volumes, summing to W_c · V_void (V_void = box volume −
+    /// grain volume); films start empty.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub liquid_content: Option<f64>,
+    /// Bridge law: `willett` (Willett 2000, c = 1.05; default), `paper_printed` (the paper's
+    /// printed c = 0.5), `exact_table` (tabulated Young–Laplace, rupture at the fold; θ = 5°).
+    #[serde(default)]
+    pub law: LawSpec,
     #[serde(default = "default_theta")]
     pub contact_angle_deg: f64,
     #[serde(default = "default_gamma")]
     pub surface_tension: f64,
-    /// Willett's linear coefficient: `willett2000` (1.05, default) or `paper_printed` (0.5).
-    #[serde(default)]
-    pub willett_coefficient: crate::step::liquid::laws::willett2000::WillettCoefficient,
     /// No structure on a grain whose centre is closer than this × its radius to a wall.
     #[serde(default = "default_exclusion")]
     pub wall_exclusion_radii: f64,
@@ -73,6 +81,31 @@ pub struct LiquidSpec {
     /// contacts at zero gap).
     #[serde(default = "default_formation_gap")]
     pub formation_gap: f64,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawSpec {
+    #[default]
+    Willett,
+    PaperPrinted,
+    ExactTable,
+}
+
+impl LawSpec {
+    pub fn law(self) -> crate::step::liquid::laws::bridge_table::BridgeLaw {
+        use crate::step::liquid::laws::bridge_table::BridgeLaw;
+        use crate::step::liquid::laws::willett2000::WillettCoefficient;
+        match self {
+            LawSpec::Willett => BridgeLaw::Willett {
+                coefficient: WillettCoefficient::Willett2000,
+            },
+            LawSpec::PaperPrinted => BridgeLaw::Willett {
+                coefficient: WillettCoefficient::PaperPrinted,
+            },
+            LawSpec::ExactTable => BridgeLaw::ExactTable,
+        }
+    }
 }
 
 fn default_theta() -> f64 {

@@ -376,6 +376,27 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             }
         }
         c.non_negative("liquid.film_volume", l.film_volume);
+        if let Some(w) = l.liquid_content {
+            c.positive("liquid.liquid_content", w);
+            if sc.walls.box_.is_none() {
+                c.fail(
+                    "liquid.liquid_content",
+                    "needs [walls.box] (V_void is the box volume minus the grains)".into(),
+                );
+            }
+            if l.film_volume > 0.0 {
+                c.fail(
+                    "liquid.film_volume",
+                    "give either film_volume or liquid_content".into(),
+                );
+            }
+        }
+        if l.law == LawSpec::ExactTable && l.contact_angle_deg != 5.0 {
+            c.fail(
+                "liquid.law",
+                "the exact table is tabulated for contact_angle_deg = 5 only".into(),
+            );
+        }
         if !(l.contact_angle_deg >= 0.0 && l.contact_angle_deg < 90.0) {
             c.fail(
                 "liquid.contact_angle_deg",

@@ -66,6 +66,8 @@ pub struct Workspace {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StepError {
+    #[error("bridge law failed in step {step}: {message}")]
+    Liquid { step: u64, message: String },
     #[error("liquid volume not conserved in step {step}: relative error {relative_error:e}")]
     LiquidNotConserved { step: u64, relative_error: f64 },
     #[error("pore network refresh failed in step {step}: {message}")]
@@ -144,7 +146,13 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     ws.timers.liquid += t.elapsed();
 
     let t = Instant::now();
-    ws.stats.bridges = events::resolve(world, params, &ws.solid.keys, &mut ws.bridges);
+    ws.stats.bridges =
+        events::resolve(world, params, &ws.solid.keys, &mut ws.bridges).map_err(|e| {
+            StepError::Liquid {
+                step: world.clock.step,
+                message: e.to_string(),
+            }
+        })?;
     ws.timers.events += t.elapsed();
     if let Some(b) = ws.stats.bridges {
         // Liquid volume is an invariant: Σ film + Σ bridges = total, to round-off.

@@ -10,7 +10,7 @@
 //! have none; no bridge forms on a grain closer than `wall_exclusion_radii` radii to a wall.
 
 use crate::scenario::LiquidSpec;
-use crate::step::liquid::laws::willett2000::{self, RadiusRule, WillettParams};
+use crate::step::liquid::laws::BridgeError;
 use crate::world::{split_key, Bridge, Liquid, PairForce, World};
 
 /// Seed volume of a bridge formed between two grains without film (in R³ of the smaller grain).
@@ -38,15 +38,55 @@ pub struct BridgeStats {
     pub volume_error: f64,
 }
 
-/// Every grain gets the scenario's film volume.
+/// The liquid put in when its phase starts: every grain gets the film volume, or, for a target
+/// liquid content W_c, W_c·V_void is condensed into equal bridges at every force-carrying
+/// contact between eligible grains (films empty).
 pub fn wet(world: &World, l: &LiquidSpec) -> Liquid {
-    let film = vec![l.film_volume; world.particles.len()];
-    let total = film.iter().sum();
-    Liquid {
+    let n = world.particles.len();
+    let Some(wc) = l.liquid_content else {
+        let film = vec![l.film_volume; n];
+        let total = film.iter().sum();
+        return Liquid {
+            film,
+            bridges: Vec::new(),
+            total,
+        };
+    };
+    let ext = crate::step::solid::detect::box_extents(world);
+    let box_volume: f64 = ext.iter().map(|e| e.unwrap_or(0.0)).product();
+    let v_void = box_volume - world.particles.volume();
+    let keys: Vec<u64> = world
+        .contacts
+        .keys
+        .iter()
+        .copied()
+        .filter(|&k| {
+            let (i, j) = split_key(k);
+            (j as usize) < n && eligible(world, l, i as usize) && eligible(world, l, j as usize)
+        })
+        .collect();
+    let each = if keys.is_empty() {
+        0.0
+    } else {
+        wc * v_void / keys.len() as f64
+    };
+    let bridges: Vec<Bridge> = keys
+        .iter()
+        .map(|&key| Bridge { key, volume: each })
+        .collect();
+    // With no contact to hold it, the liquid stays on the grains as film.
+    let film = if keys.is_empty() {
+        vec![wc * v_void / n as f64; n]
+    } else {
+        vec![0.0; n]
+    };
+    let mut liq = Liquid {
         film,
-        bridges: Vec::new(),
-        total,
-    }
+        bridges,
+        total: 0.0,
+    };
+    liq.total = liq.volume();
+    liq
 }
 
 fn eligible(world: &World, l: &LiquidSpec, i: usize) -> bool {
@@ -73,10 +113,11 @@ pub fn resolve(
     l: &LiquidSpec,
     candidates: &[u64],
     s: &mut BridgeScratch,
-) -> BridgeStats {
+) -> Result<BridgeStats, BridgeError> {
     let Some(mut liq) = world.liquid.take() else {
-        return BridgeStats::default();
+        return Ok(BridgeStats::default());
     };
+    let law = l.law.law();
     let n = world.particles.len();
     let th = theta(l);
     let mut stats = BridgeStats::default();
@@ -91,14 +132,13 @@ pub fn resolve(
         let (i, j) = split_key(b.key);
         let (i, j) = (i as usize, j as usize);
         let p = &world.particles;
-        let sc = willett2000::rupture_gap(
-            b.volume,
-            p.radius[i],
-            p.radius[j],
-            th,
-            RadiusRule::HarmonicMean,
-        )
-        .unwrap_or(f64::INFINITY);
+        let sc = match law.rupture_gap_between(b.volume, p.radius[i], p.radius[j], th) {
+            Ok(sc) => sc,
+            Err(e) => {
+                world.liquid = Some(liq);
+                return Err(e);
+            }
+        };
         let broken = gap(world, i, j) >= sc;
         s.ruptured.push(broken);
         if !broken {
@@ -203,36 +243,31 @@ pub fn resolve(
         0.0
     };
     world.liquid = Some(liq);
-    stats
+    Ok(stats)
 }
 
-/// The capillary force of every bridge for the next step (Willett, along the centre line;
-/// explicit coupling as in the paper).
-pub fn capillary_forces(world: &mut World, l: &LiquidSpec) {
+/// The capillary force of every bridge for the next step (the scenario's law, along the centre
+/// line; explicit coupling as in the paper).
+pub fn capillary_forces(world: &mut World, l: &LiquidSpec) -> Result<(), BridgeError> {
     let Some(liq) = &world.liquid else {
-        return;
+        return Ok(());
     };
     let th = theta(l);
-    let wp = WillettParams {
-        coefficient: l.willett_coefficient,
-        radius_rule: RadiusRule::HarmonicMean,
-    };
+    let law = l.law.law();
     let mut forces = std::mem::take(&mut world.coupling.pair_forces);
     forces.clear();
     for b in &liq.bridges {
         let (i, j) = split_key(b.key);
         let p = &world.particles;
         let s = gap(world, i as usize, j as usize).max(0.0);
-        let f = willett2000::force(
+        let f = law.force_between(
             s,
             b.volume,
             p.radius[i as usize],
             p.radius[j as usize],
             th,
             l.surface_tension,
-            wp,
-        )
-        .unwrap_or(0.0);
+        )?;
         forces.push(PairForce {
             i,
             j,
@@ -240,4 +275,5 @@ pub fn capillary_forces(world: &mut World, l: &LiquidSpec) {
         });
     }
     world.coupling.pair_forces = forces;
+    Ok(())
 }

@@ -13,10 +13,11 @@ pub fn resolve(
     params: &Params,
     candidates: &[u64],
     scratch: &mut bridges::BridgeScratch,
-) -> Option<bridges::BridgeStats> {
-    let l = params.liquid.as_ref()?;
-    world.liquid.as_ref()?;
-    let stats = bridges::resolve(world, l, candidates, scratch);
-    bridges::capillary_forces(world, l);
-    Some(stats)
+) -> Result<Option<bridges::BridgeStats>, crate::step::liquid::laws::BridgeError> {
+    let (Some(l), Some(_)) = (params.liquid.as_ref(), world.liquid.as_ref()) else {
+        return Ok(None);
+    };
+    let stats = bridges::resolve(world, l, candidates, scratch)?;
+    bridges::capillary_forces(world, l)?;
+    Ok(Some(stats))
 }
