@@ -211,11 +211,13 @@ fn wetting_reaches_the_target_liquid_content_exactly() {
     advance(&mut w, &p, &mut ws, 1);
     let liq = w.liquid.as_ref().expect("wet from the shear phase on");
     assert!(
-        rel(liq.total, 0.01 * v_void) < 1e-14,
+        rel(liq.total, 0.002 * v_void) < 1e-14,
         "{} vs {}",
         liq.total,
-        0.01 * v_void
+        0.002 * v_void
     );
+    let i1 = wetgran::step::events::bridges::i1_pairs(&w, p.liquid.as_ref().unwrap());
+    assert_eq!(i1.unwrap().unwrap(), 0, "pendular at 0.2 %");
     assert!(expected.len() > 20, "{} bridges", expected.len());
     let keys: Vec<u64> = liq.bridges.iter().map(|b| b.key).collect();
     // The first wet step may already form or break a few bridges at the edges of the contact set.

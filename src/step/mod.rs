@@ -66,6 +66,8 @@ pub struct Workspace {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StepError {
+    #[error("at step {step} the liquid content puts {pairs} pairs of touching bridges on grains (criterion i1): beyond the pendular regime, which is all the model has so far — lower liquid_content")]
+    BeyondPendular { step: u64, pairs: u32 },
     #[error("bridge law failed in step {step}: {message}")]
     Liquid { step: u64, message: String },
     #[error("liquid volume not conserved in step {step}: relative error {relative_error:e}")]
@@ -78,6 +80,26 @@ pub enum StepError {
         "non-finite velocity of body {body} in step {step} (the state before the step is kept)"
     )]
     NonFinite { step: u64, body: usize },
+}
+
+/// When the liquid is put in, the pendular model must hold: a liquid content at which two
+/// bridges on one grain already touch (criterion i1, the onset of clusters) is refused until the
+/// cluster model exists.
+fn check_pendular(world: &World, params: &Params) -> Result<(), StepError> {
+    let Some(l) = &params.liquid else {
+        return Ok(());
+    };
+    match events::bridges::i1_pairs(world, l) {
+        None | Some(Ok(0)) => Ok(()),
+        Some(Ok(pairs)) => Err(StepError::BeyondPendular {
+            step: world.clock.step,
+            pairs,
+        }),
+        Some(Err(e)) => Err(StepError::Liquid {
+            step: world.clock.step,
+            message: format!("filling angles for the i1 check: {e}"),
+        }),
+    }
 }
 
 /// Stage 8: adds this step's wall impulses to the output averages, restarting them after a
@@ -111,7 +133,11 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     // Stage 0 leaves a valid between-steps state (applying a phase's settings is idempotent and
     // the uninterrupted run applies them too), so on a failed step only the solver stream
     // needs restoring — and nothing is allocated per step for it.
+    let was_dry = world.liquid.is_none();
     crate::scenario::phases::begin_step(world, params);
+    if was_dry && world.liquid.is_some() {
+        check_pendular(world, params)?;
+    }
     let rng_before = world.rng.solver.clone();
 
     let t = Instant::now();

@@ -277,3 +277,64 @@ pub fn capillary_forces(world: &mut World, l: &LiquidSpec) -> Result<(), BridgeE
     world.coupling.pair_forces = forces;
     Ok(())
 }
+
+/// Criterion i1 as a diagnostic of the pendular model: the number of pairs of bridges on one
+/// grain whose wetted caps touch (angle between the two contact directions ≤ the sum of their
+/// filling half-angles on that grain). Filling angles come from the exact Young–Laplace table
+/// (θ = 5° only: None for another contact angle). Not on the hot path: called when the liquid
+/// is put in.
+pub fn i1_pairs(world: &World, l: &LiquidSpec) -> Option<Result<u32, BridgeError>> {
+    use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, DEFAULT_THETA};
+    let liq = world.liquid.as_ref()?;
+    if (theta(l) - DEFAULT_THETA).abs() > 1e-12 {
+        return None;
+    }
+    let table = match BridgeTable::default_table() {
+        Ok(t) => t,
+        Err(e) => return Some(Err(e)),
+    };
+    let p = &world.particles;
+    // Per grain: (unit direction towards the partner, filling half-angle on this grain).
+    let mut caps: Vec<Vec<(crate::math::Vec3, f64)>> = vec![Vec::new(); p.len()];
+    for b in &liq.bridges {
+        let (i, j) = split_key(b.key);
+        let (i, j) = (i as usize, j as usize);
+        let (big, small) = if p.radius[i] >= p.radius[j] {
+            (i, j)
+        } else {
+            (j, i)
+        };
+        let r1 = p.radius[big];
+        let s = gap(world, i, j).max(0.0) / r1;
+        let tb = match table.lookup(
+            s,
+            b.volume / (r1 * r1 * r1),
+            p.radius[small] / r1,
+            BeyondFold::HoldFoldValues,
+        ) {
+            Ok(Some(tb)) => tb,
+            Ok(None) => continue,
+            Err(e) => return Some(Err(e)),
+        };
+        let d = (p.pos[j] - p.pos[i]) / (p.pos[j] - p.pos[i]).norm();
+        let (di, dj) = if big == i {
+            (tb.delta1, tb.delta2)
+        } else {
+            (tb.delta2, tb.delta1)
+        };
+        caps[i].push((d, di));
+        caps[j].push((-d, dj));
+    }
+    let mut count = 0;
+    for c in &caps {
+        for a in 0..c.len() {
+            for b in a + 1..c.len() {
+                let angle = crate::math::acos(c[a].0.dot(&c[b].0).clamp(-1.0, 1.0));
+                if angle <= c[a].1 + c[b].1 {
+                    count += 1;
+                }
+            }
+        }
+    }
+    Some(Ok(count))
+}
