@@ -38,18 +38,38 @@ struct RunCurves {
     q_max: f64,
 }
 
+/// Index of the triaxial shear phase in the run's resolved scenario (the `phase` column of
+/// series.csv counts the scenario's phases).
+fn shear_phase_index(dir: &std::path::Path) -> Option<usize> {
+    let sc = crate::scenario::Scenario::load(&dir.join("scenario.resolved.toml")).ok()?;
+    let name = &sc.triaxial.as_ref()?.shear_phase;
+    sc.phases.iter().position(|p| &p.name == name)
+}
+
 fn load(dir: &std::path::Path) -> Result<RunCurves> {
     let summary = read_summary(dir)?;
     let path = dir.join("series.csv");
-    let s: Series = read_series(&path, &["eps_a", "eps_v", "q"])?;
-    let q = s.finite_pairs("eps_a", "q", 100.0, 1.0)?;
+    let s: Series = read_series(&path, &["phase", "eps_a", "eps_v", "q"])?;
+    // Only the shear phase: ε_A, ε_V are measured from the start of the current phase, so the
+    // rows of earlier phases (compaction) would draw meaningless strains.
+    let shear = shear_phase_index(dir);
+    let phase = s.column("phase")?;
+    let keep = |k: usize| shear.is_none_or(|i| phase[k] == i as f64);
+    let pairs = |x: &str, y: &str, sx: f64, sy: f64| -> Result<Vec<(f64, f64)>> {
+        let (xs, ys) = (s.column(x)?, s.column(y)?);
+        Ok((0..xs.len())
+            .filter(|&k| keep(k) && xs[k].is_finite() && ys[k].is_finite())
+            .map(|k| (sx * xs[k], sy * ys[k]))
+            .collect())
+    };
+    let q = pairs("eps_a", "q", 100.0, 1.0)?;
     if q.is_empty() {
         bail!(
             "{}: no row has finite eps_a and q values (no shear phase recorded?)",
             path.display()
         );
     }
-    let epsv = s.finite_pairs("eps_a", "eps_v", 100.0, 100.0)?;
+    let epsv = pairs("eps_a", "eps_v", 100.0, 100.0)?;
     let t = &summary.triaxial;
     Ok(RunCurves {
         label: format!("{}\nσ₃ = {}", run_name(dir), fmt_num(t.sigma3)),
