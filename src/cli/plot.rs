@@ -49,12 +49,17 @@ fn shear_phase_index(dir: &std::path::Path) -> Option<usize> {
 fn load(dir: &std::path::Path) -> Result<RunCurves> {
     let summary = read_summary(dir)?;
     let path = dir.join("series.csv");
-    let s: Series = read_series(&path, &["phase", "eps_a", "eps_v", "q"])?;
+    let s: Series = read_series(&path, &["eps_a", "eps_v", "q"])?;
     // Only the shear phase: ε_A, ε_V are measured from the start of the current phase, so the
     // rows of earlier phases (compaction) would draw meaningless strains.
     let shear = shear_phase_index(dir);
-    let phase = s.column("phase")?;
-    let keep = |k: usize| shear.is_none_or(|i| phase[k] == i as f64);
+    // Older or hand-made series may lack the phase column: then every row is drawn.
+    let phases = read_series(&path, &["phase"]).ok();
+    let phase: Option<&[f64]> = phases.as_ref().and_then(|p| p.column("phase").ok());
+    let keep = |k: usize| match (shear, phase) {
+        (Some(i), Some(ph)) => ph[k] == i as f64,
+        _ => true,
+    };
     let pairs = |x: &str, y: &str, sx: f64, sy: f64| -> Result<Vec<(f64, f64)>> {
         let (xs, ys) = (s.column(x)?, s.column(y)?);
         Ok((0..xs.len())
