@@ -84,7 +84,7 @@ fn semantic_errors_are_refused() {
     assert!(err(&bad_wall)
         .to_string()
         .contains("no wall named `nowhere`"));
-    let relax = GOOD.replace("tolerance = 1e-5", "tolerance = 1e-5\nrelaxation = 1.5");
+    let relax = GOOD.replace("tolerance = 1e-5", "tolerance = 1e-5\nrelaxation = 2.0");
     assert!(err(&relax).to_string().contains("solver.relaxation"));
     let nan = GOOD.replace("dt = 0.01", "dt = nan");
     assert!(err(&nan).to_string().contains("`dt`"));

@@ -34,7 +34,8 @@ pub struct SolverParams {
     pub min_sweeps: u32,
     pub max_sweeps: u32,
     pub order: SweepOrder,
-    /// Under-relaxation of each local solve, in (0, 1]; 1 = plain NLGS.
+    /// Relaxation ω of each local step before its projection, in (0, 2); 1 = plain NLGS,
+    /// > 1 projected over-relaxation (PSOR), < 1 under-relaxation.
     pub relaxation: f64,
     /// Pairs with gap below this (plus the velocity term) enter the contact list.
     pub alert_distance: f64,

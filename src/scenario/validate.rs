@@ -169,10 +169,10 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             format!("must not exceed max_sweeps ({})", s.max_sweeps),
         );
     }
-    if !(s.relaxation > 0.0 && s.relaxation <= 1.0) {
+    if !(s.relaxation > 0.0 && s.relaxation < 2.0) {
         c.fail(
             "solver.relaxation",
-            format!("must lie in (0, 1] (got {})", s.relaxation),
+            format!("must lie in (0, 2) (got {})", s.relaxation),
         );
     }
     c.non_negative("solver.alert_distance", s.alert_distance);

@@ -52,6 +52,10 @@ pub fn apply(ba: &mut Body, bb: &mut Body, n: [f64; 3], dp: [f64; 3]) {
 
 /// New impulse for one contact given the current relative velocity `u` (which already
 /// contains this contact's current impulse `row.p`).
+///
+/// `relax` = ω scales the unconstrained local step before the projection (projected SOR):
+/// the result is admissible for every ω (P̃_n ≥ 0, |P_t| ≤ μ P̃_n), and ω = 1 is the exact
+/// local solve. ω > 1 over-relaxes the slow, diffusive modes of a dense packing.
 #[inline(always)]
 pub fn solve(row: &Row, u: [f64; 3], relax: f64) -> [f64; 3] {
     let n = row.n;
@@ -64,35 +68,35 @@ pub fn solve(row: &Row, u: [f64; 3], relax: f64) -> [f64; 3] {
     ];
     let un = dot(u, n);
     // Repulsive part that makes u_n = −bias at the end of the step (with cohesion shift).
-    let pn_tilde = pn_old + row.coh - (un + row.bias) * row.inv_wn;
-    let mut new = if pn_tilde <= 0.0 {
-        [-row.coh * n[0], -row.coh * n[1], -row.coh * n[2]]
-    } else {
-        let ut = [un * n[0], un * n[1], un * n[2]];
-        let ut = sub(u, ut);
-        let stick = [
-            pt_old[0] - ut[0] * row.inv_wt,
-            pt_old[1] - ut[1] * row.inv_wt,
-            pt_old[2] - ut[2] * row.inv_wt,
-        ];
-        let lim = row.mu * pn_tilde;
-        let s2 = dot(stick, stick);
-        let scale = if s2 <= lim * lim {
-            1.0
-        } else {
-            lim / s2.sqrt()
-        };
-        let pn = pn_tilde - row.coh;
-        [
-            pn * n[0] + scale * stick[0],
-            pn * n[1] + scale * stick[1],
-            pn * n[2] + scale * stick[2],
-        ]
-    };
+    let mut dn = -(un + row.bias) * row.inv_wn;
     if relax != 1.0 {
-        for k in 0..3 {
-            new[k] = relax * new[k] + (1.0 - relax) * p[k];
-        }
+        dn *= relax;
     }
-    new
+    let pn_tilde = pn_old + row.coh + dn;
+    if pn_tilde <= 0.0 {
+        return [-row.coh * n[0], -row.coh * n[1], -row.coh * n[2]];
+    }
+    let ut = [un * n[0], un * n[1], un * n[2]];
+    let mut ut = sub(u, ut);
+    if relax != 1.0 {
+        ut = [relax * ut[0], relax * ut[1], relax * ut[2]];
+    }
+    let stick = [
+        pt_old[0] - ut[0] * row.inv_wt,
+        pt_old[1] - ut[1] * row.inv_wt,
+        pt_old[2] - ut[2] * row.inv_wt,
+    ];
+    let lim = row.mu * pn_tilde;
+    let s2 = dot(stick, stick);
+    let scale = if s2 <= lim * lim {
+        1.0
+    } else {
+        lim / s2.sqrt()
+    };
+    let pn = pn_tilde - row.coh;
+    [
+        pn * n[0] + scale * stick[0],
+        pn * n[1] + scale * stick[1],
+        pn * n[2] + scale * stick[2],
+    ]
 }

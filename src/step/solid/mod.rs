@@ -63,4 +63,7 @@ pub struct SolidWorkspace {
     /// Colouring scratch (per particle bit masks; per-grain offsets for the grain order).
     pub colour_mask: Vec<u64>,
     pub colour_of: Vec<u16>,
+    /// Diagnostic: when `Some`, every convergence check of the next solves appends
+    /// (sweep, relative L1 change, max-norm change) here (tools/ convergence traces).
+    pub trace: Option<Vec<(u32, f64, f64)>>,
 }

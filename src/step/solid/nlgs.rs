@@ -205,6 +205,7 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
     let relax = sp.relaxation;
     let bodies = &mut ws.bodies;
     let rows = &mut ws.rows;
+    let trace = &mut ws.trace;
     loop {
         report.sweeps += 1;
         let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
@@ -217,6 +218,9 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
                 0.0
             };
             report.residual_max = if mean > 0.0 { max_dp / mean } else { 0.0 };
+            if let Some(t) = trace {
+                t.push((report.sweeps, report.residual, report.residual_max));
+            }
             let quiet = sum_p == 0.0 && sum_dp == 0.0;
             let small =
                 report.residual < sp.tolerance && report.residual_max < sp.max_norm_tolerance;
