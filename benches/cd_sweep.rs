@@ -1,6 +1,6 @@
 //! Contact Dynamics cost on a dense frictional packing of 5000 spheres.
 //!
-//! `cargo bench --bench cd_sweep [-- N STEPS]`: builds a dense random packing (overlap
+//! `cargo bench --bench cd_sweep [-- N STEPS THREADS]`: builds a dense random packing (overlap
 //! relaxation, φ ≈ 0.55) in a box of six walls, confines it at σ = 20 with stress-controlled
 //! walls (mass 2000 m_p) and μ = 0.3, lets the contact network form, then times warm-started
 //! steps for each sweep order. Prints contacts, sweeps per step, ns per contact update (NLGS time
@@ -77,15 +77,18 @@ fn main() {
         ws.stats.solid.closed,
         ws.stats.solve.sweeps
     );
+    let threads: u32 = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(2);
     println!("order         contacts  closed  sweeps/step  max_sweeps  unconverged  ns/contact-update  steps/s  nlgs_share");
-    for order in [
-        SweepOrder::Random,
-        SweepOrder::RandomGrains,
-        SweepOrder::Coloured,
-        SweepOrder::Sorted,
+    for (order, th) in [
+        (SweepOrder::Random, 1),
+        (SweepOrder::RandomGrains, 1),
+        (SweepOrder::Coloured, 1),
+        (SweepOrder::Coloured, threads),
+        (SweepOrder::Sorted, 1),
     ] {
         let mut p = params.clone();
         p.solver.order = order;
+        p.threads = th;
         let mut w = world.clone();
         let mut ws = Workspace::default();
         let (mut updates, mut sweeps, mut max_sweeps, mut unconv) = (0u64, 0u64, 0u32, 0u32);
@@ -104,7 +107,7 @@ fn main() {
         let nlgs = ws.timers.nlgs.as_secs_f64();
         println!(
             "{:<13} {:>8} {:>7} {:>12.1} {:>11} {:>12} {:>18.1} {:>8.2} {:>10.2}",
-            format!("{order:?}"),
+            format!("{order:?}/{th}"),
             contacts / steps,
             ws.stats.solid.closed,
             sweeps as f64 / steps as f64,

@@ -35,6 +35,10 @@ enum Command {
         /// generating them; the scenario's phases then run on it.
         #[arg(long)]
         from: Option<PathBuf>,
+        /// Threads of the contact sweep (needs solver.order = "coloured"; same bits for any
+        /// count).
+        #[arg(long, default_value_t = 1)]
+        threads: u32,
     },
     /// Continue a run from a checkpoint.
     Resume {
@@ -45,6 +49,9 @@ enum Command {
         until_step: Option<u64>,
         #[arg(long)]
         quiet: bool,
+        /// Threads of the contact sweep (as for `run`).
+        #[arg(long, default_value_t = 1)]
+        threads: u32,
     },
     /// Print a checkpoint's world digest (last line) after verifying it.
     Digest { file: PathBuf },
@@ -83,12 +90,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             until_step,
             quiet,
             from,
+            threads,
         } => {
             let sc = Scenario::load(&scenario)?;
             let mut r = match from {
                 Some(ck) => Runner::from_packing(sc, &ck, &out)?,
                 None => Runner::new(sc, &out)?,
             };
+            r.set_threads(threads)?;
             let from = r.world.clock.step;
             let o = r.run(&RunOptions {
                 until_step,
@@ -108,8 +117,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out,
             until_step,
             quiet,
+            threads,
         } => {
             let mut r = Runner::resume(&checkpoint, &out)?;
+            r.set_threads(threads)?;
             let from = r.world.clock.step;
             let o = r.run(&RunOptions {
                 until_step,

@@ -108,4 +108,17 @@ fn errors_are_one_line_and_non_zero() {
         out.to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("cannot read"), "{err}");
+    // Threads need the coloured sweep (the only one that is thread-count independent).
+    let good = dir.join("good.toml");
+    std::fs::write(&good, SMALL_POUR).unwrap();
+    let (ok, _, err) = wetgran(&[
+        "run",
+        good.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    assert!(err.contains("coloured") && err.contains("random"), "{err}");
 }

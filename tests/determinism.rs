@@ -133,3 +133,35 @@ fn resume_with_a_pore_network_is_byte_identical() {
         assert_eq!(&world_digest(&w3), expected, "step {k}");
     }
 }
+
+/// Any thread count gives the same bytes (DESIGN.md §4): the coloured sweep on 1, 2 and 3
+/// threads, with a stress-controlled wall pressing a frictional pile, equals itself at every
+/// step, and hits the sweep cap often enough that the convergence sums decide the sweep count.
+#[test]
+fn thread_count_does_not_change_the_state() {
+    let toml = SMALL_POUR.replace("max_sweeps = 300", "max_sweeps = 300\norder = \"coloured\"");
+    let run = |threads: u32| {
+        let (mut w, mut p, mut ws) = setup(&toml);
+        p.threads = threads;
+        let mut out = Vec::new();
+        let mut sweeps = 0u64;
+        for _ in 0..300 {
+            wetgran::step::step(&mut w, &p, &mut ws).unwrap();
+            out.push(world_digest(&w));
+            sweeps += ws.stats.solve.sweeps as u64;
+        }
+        (out, sweeps)
+    };
+    let (one, sweeps) = run(1);
+    assert!(
+        sweeps > 2000,
+        "the solve must do real work ({sweeps} sweeps)"
+    );
+    for t in [2, 3] {
+        let (other, s) = run(t);
+        assert_eq!(s, sweeps, "{t} threads: sweep count");
+        for (k, (a, b)) in one.iter().zip(&other).enumerate() {
+            assert_eq!(a, b, "{t} threads differ from 1 at step {}", k + 1);
+        }
+    }
+}

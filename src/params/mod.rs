@@ -13,8 +13,9 @@ pub enum SweepOrder {
     /// higher-numbered bodies in key order — the paper's wording, "iterating on all particles in
     /// a random order"; consecutive updates share a grain, which keeps it in cache.
     RandomGrains,
-    /// Greedy colouring of the contact graph, colours in order, contacts of a colour in key
-    /// order: consecutive updates share no particle, which breaks the latency chain.
+    /// Greedy colouring of the sphere–sphere contacts, colours in order, contacts of a colour
+    /// in key order (no two share a grain, so a colour may be swept in parallel), then the
+    /// wall contacts in key order, sequentially (they share their wall).
     Coloured,
     /// Canonical (i, j) key order.
     Sorted,
@@ -73,4 +74,8 @@ pub struct Params {
     pub average_every: u64,
     /// Pendular liquid settings (None = dry).
     pub liquid: Option<crate::scenario::LiquidSpec>,
+    /// Threads of the NLGS sweep (0 or 1 = sequential). Not a scenario parameter: results
+    /// are bit-identical for every thread count (the parallel sweep needs the coloured order,
+    /// whose colours share no body), so it is a property of the run, set by `--threads`.
+    pub threads: u32,
 }

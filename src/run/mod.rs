@@ -25,6 +25,8 @@ pub enum RunError {
     Scenario(#[from] crate::scenario::ScenarioError),
     #[error("{error}; last good state saved to {saved}")]
     Step { error: StepError, saved: String },
+    #[error("--threads {threads} needs solver.order = \"coloured\" (the scenario has {order:?}): only the coloured sweep is bit-identical for every thread count")]
+    ThreadsNeedColoured { threads: u32, order: String },
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
@@ -123,6 +125,20 @@ impl Runner {
             w.normal = old.normal;
         }
         Self::with_world(scenario, world, out)
+    }
+
+    /// Sweep threads for the rest of the run (results do not depend on it; see
+    /// `step::solid::parallel`). More than one needs the coloured order.
+    pub fn set_threads(&mut self, threads: u32) -> Result<(), RunError> {
+        let order = self.params.solver.order;
+        if threads > 1 && order != crate::params::SweepOrder::Coloured {
+            return Err(RunError::ThreadsNeedColoured {
+                threads,
+                order: format!("{order:?}").to_lowercase(),
+            });
+        }
+        self.params.threads = threads.max(1);
+        Ok(())
     }
 
     fn with_world(scenario: Scenario, world: World, out: &Path) -> Result<Runner, RunError> {

@@ -51,6 +51,7 @@ impl Scenario {
             phases: self.phases.clone(),
             average_every: self.output.series_every,
             liquid: self.liquid.clone(),
+            threads: 1,
         }
     }
 }

@@ -150,7 +150,11 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
 
     let t = Instant::now();
     solid::nlgs::prepare(world, sp, &mut ws.solid);
-    ws.stats.solve = solid::nlgs::solve_contacts(sp, &mut ws.solid);
+    ws.stats.solve = if params.threads > 1 && sp.order == crate::params::SweepOrder::Coloured {
+        solid::parallel::solve_contacts(sp, &mut ws.solid, params.threads)
+    } else {
+        solid::nlgs::solve_contacts(sp, &mut ws.solid)
+    };
     ws.timers.nlgs += t.elapsed();
 
     let t = Instant::now();

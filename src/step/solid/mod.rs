@@ -9,6 +9,7 @@ pub mod detect;
 pub mod integrate;
 pub mod local;
 pub mod nlgs;
+pub mod parallel;
 
 use crate::geometry::broad_phase::{CellGrid, Pair};
 
@@ -63,6 +64,10 @@ pub struct SolidWorkspace {
     /// Colouring scratch (per particle bit masks; per-grain offsets for the grain order).
     pub colour_mask: Vec<u64>,
     pub colour_of: Vec<u16>,
+    /// Group boundaries of the coloured order (see `nlgs::colour_order`); empty otherwise.
+    pub colour_start: Vec<u32>,
+    /// Per-row (|ΔP|, |P|) of a measured parallel sweep, reduced in row order afterwards.
+    pub measure: Vec<[f64; 2]>,
     /// Diagnostic: when `Some`, every convergence check of the next solves appends
     /// (sweep, relative L1 change, max-norm change) here (tools/ convergence traces).
     pub trace: Option<Vec<(u32, f64, f64)>>,

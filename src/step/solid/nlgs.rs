@@ -28,6 +28,7 @@ pub fn prepare(world: &mut World, sp: &SolverParams, ws: &mut SolidWorkspace) {
     let nc = ws.keys.len();
     ws.order.clear();
     ws.order.extend(0..nc as u32);
+    ws.colour_start.clear();
     match sp.order {
         SweepOrder::Sorted => {}
         SweepOrder::Random => crate::world::rng_shuffle(&mut world.rng.solver, &mut ws.order),
@@ -143,51 +144,55 @@ fn grain_order(world: &mut World, ws: &mut SolidWorkspace) {
     ws.grain_perm = grains;
 }
 
-/// Greedy colouring over particles (walls ignored: the sweep is sequential, colouring only
-/// breaks dependency chains between consecutive updates). Colours in order, key order within.
+/// Greedy colouring of the sphere–sphere contacts (≤ 64 colours by bit masks); contacts with
+/// a wall, and any that find no free colour, form a last group swept sequentially. Colours in
+/// order, key order within; `colour_start` gets the group boundaries (C + 2 entries: colour c
+/// is `colour_start[c]..colour_start[c+1]`, the sequential group `colour_start[C]..nc`).
 fn colour_order(n_particles: usize, ws: &mut SolidWorkspace) {
+    const SEQUENTIAL: u16 = 64;
     ws.colour_mask.clear();
     ws.colour_mask.resize(n_particles, 0);
     ws.colour_of.clear();
-    let mut max_colour = 0u16;
+    let mut colours = 0u16;
     for &key in &ws.keys {
         let (a, b) = split_key(key);
-        let ma = ws.colour_mask[a as usize];
-        let mb = if (b as usize) < n_particles {
-            ws.colour_mask[b as usize]
-        } else {
-            0
-        };
-        let free = !(ma | mb);
-        let c = if free == 0 {
-            64
-        } else {
-            free.trailing_zeros() as u16
-        };
-        if c < 64 {
-            ws.colour_mask[a as usize] |= 1 << c;
-            if (b as usize) < n_particles {
+        let c = if (b as usize) < n_particles {
+            let free = !(ws.colour_mask[a as usize] | ws.colour_mask[b as usize]);
+            if free == 0 {
+                SEQUENTIAL
+            } else {
+                let c = free.trailing_zeros() as u16;
+                ws.colour_mask[a as usize] |= 1 << c;
                 ws.colour_mask[b as usize] |= 1 << c;
+                colours = colours.max(c + 1);
+                c
             }
-        }
-        max_colour = max_colour.max(c);
+        } else {
+            SEQUENTIAL
+        };
         ws.colour_of.push(c);
     }
-    // Counting sort of contact indices by colour (stable: key order within a colour).
-    let mut start = std::mem::take(&mut ws.grain_perm);
+    // Counting sort of contact indices by group (stable: key order within a group); the
+    // sequential group is group `colours`.
+    let groups = colours as usize + 1;
+    let start = &mut ws.colour_start;
     start.clear();
-    start.resize(max_colour as usize + 2, 0);
+    start.resize(groups + 1, 0);
     for &c in &ws.colour_of {
-        start[c as usize + 1] += 1;
+        start[(c.min(colours)) as usize + 1] += 1;
     }
-    for c in 0..=max_colour as usize {
-        start[c + 1] += start[c];
+    for g in 0..groups {
+        start[g + 1] += start[g];
     }
+    let mut next = std::mem::take(&mut ws.grain_perm);
+    next.clear();
+    next.extend_from_slice(&start[..groups]);
     for (k, &c) in ws.colour_of.iter().enumerate() {
-        ws.order[start[c as usize] as usize] = k as u32;
-        start[c as usize] += 1;
+        let g = c.min(colours) as usize;
+        ws.order[next[g] as usize] = k as u32;
+        next[g] += 1;
     }
-    ws.grain_perm = start;
+    ws.grain_perm = next;
 }
 
 /// Sweeps until converged or `max_sweeps`.
@@ -210,31 +215,64 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
         report.sweeps += 1;
         let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
         if checking {
-            let (sum_dp, max_dp, sum_p, loaded) = sweep::<true>(rows, bodies, relax);
-            report.residual = if sum_p > 0.0 { sum_dp / sum_p } else { 0.0 };
-            let mean = if loaded > 0 {
-                sum_p / loaded as f64
-            } else {
-                0.0
-            };
-            report.residual_max = if mean > 0.0 { max_dp / mean } else { 0.0 };
-            if let Some(t) = trace {
-                t.push((report.sweeps, report.residual, report.residual_max));
-            }
-            let quiet = sum_p == 0.0 && sum_dp == 0.0;
-            let small =
-                report.residual < sp.tolerance && report.residual_max < sp.max_norm_tolerance;
-            if report.sweeps >= sp.min_sweeps && (quiet || small) {
-                report.converged = true;
-                return report;
-            }
-            if report.sweeps >= sp.max_sweeps {
+            let sums = sweep::<true>(rows, bodies, relax);
+            if judge(sp, &mut report, sums, trace) {
                 return report;
             }
         } else {
             sweep::<false>(rows, bodies, relax);
         }
     }
+}
+
+/// Convergence test of a measured sweep with sums (Σ|ΔP|, max|ΔP|, Σ|P|, loaded contacts):
+/// fills the report's residuals and says whether to stop.
+pub(super) fn judge(
+    sp: &SolverParams,
+    report: &mut SolveReport,
+    (sum_dp, max_dp, sum_p, loaded): (f64, f64, f64, u32),
+    trace: &mut Option<Vec<(u32, f64, f64)>>,
+) -> bool {
+    report.residual = if sum_p > 0.0 { sum_dp / sum_p } else { 0.0 };
+    let mean = if loaded > 0 {
+        sum_p / loaded as f64
+    } else {
+        0.0
+    };
+    report.residual_max = if mean > 0.0 { max_dp / mean } else { 0.0 };
+    if let Some(t) = trace {
+        t.push((report.sweeps, report.residual, report.residual_max));
+    }
+    let quiet = sum_p == 0.0 && sum_dp == 0.0;
+    let small = report.residual < sp.tolerance && report.residual_max < sp.max_norm_tolerance;
+    if report.sweeps >= sp.min_sweeps && (quiet || small) {
+        report.converged = true;
+        return true;
+    }
+    report.sweeps >= sp.max_sweeps
+}
+
+/// One local solve applied to its bodies: returns (ΔP, new P).
+#[inline(always)]
+pub(super) fn update(
+    r: &mut Row,
+    ba: &mut super::Body,
+    bb: &mut super::Body,
+    relax: f64,
+) -> ([f64; 3], [f64; 3]) {
+    let u = relative_velocity(ba, bb, r.n);
+    let new = solve(r, u, relax);
+    let dp = [new[0] - r.p[0], new[1] - r.p[1], new[2] - r.p[2]];
+    if dp != [0.0; 3] {
+        apply(ba, bb, r.n, dp);
+        r.p = new;
+    }
+    (dp, new)
+}
+
+#[inline(always)]
+pub(super) fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
 /// One Gauss–Seidel sweep. With `MEASURE`, also returns Σ|ΔP|, max|ΔP|, Σ|P| and the number
@@ -249,16 +287,9 @@ fn sweep<const MEASURE: bool>(
     for r in rows.iter_mut() {
         let (ia, ib) = (r.a as usize, r.b as usize);
         let (ba, bb) = two_mut(bodies, ia, ib);
-        let u = relative_velocity(ba, bb, r.n);
-        let new = solve(r, u, relax);
-        let dp = [new[0] - r.p[0], new[1] - r.p[1], new[2] - r.p[2]];
-        if dp != [0.0; 3] {
-            apply(ba, bb, r.n, dp);
-            r.p = new;
-        }
+        let (dp, new) = update(r, ba, bb, relax);
         if MEASURE {
-            let d = (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
-            let pm = (new[0] * new[0] + new[1] * new[1] + new[2] * new[2]).sqrt();
+            let (d, pm) = (norm(dp), norm(new));
             sum_dp += d;
             max_dp = max_dp.max(d);
             sum_p += pm;

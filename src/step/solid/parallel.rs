@@ -1,0 +1,178 @@
+//! Stage 3 on several threads: the coloured Gauss–Seidel sweep, bit-identical to the
+//! sequential one for every thread count.
+//!
+//! Why it is exact: in the coloured order no two contacts of a colour share a body (walls are
+//! kept out of the colours: their contacts form a last group swept by one thread, in key order).
+//! So the contacts of a colour can be solved in any interleaving and each gives the same bits
+//! as in the sequential sweep; a barrier after each colour keeps the colour order. The
+//! convergence sums, the only order-dependent arithmetic, are taken afterwards over a per-row
+//! buffer in row order, which is the order of the sequential sweep's running sums.
+
+use super::nlgs::{judge, norm, update, SolveReport};
+use super::{Body, Row, SolidWorkspace};
+use crate::params::SolverParams;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+
+/// Raw views of the buffers the threads share. Safety: each row index and each body is
+/// touched by one thread between two barriers (colouring), and the buffers outlive the scope.
+struct Shared {
+    rows: *mut Row,
+    bodies: *mut Body,
+    measure: *mut [f64; 2],
+}
+unsafe impl Sync for Shared {}
+
+/// A sense-reversing spin barrier: a colour holds ~N/20 contacts (tens of microseconds), too
+/// short for a futex round trip; it yields after a while so an oversubscribed machine still
+/// makes progress.
+struct SpinBarrier {
+    arrived: AtomicU32,
+    generation: AtomicU32,
+    n: u32,
+}
+
+impl SpinBarrier {
+    fn wait(&self) {
+        let gen = self.generation.load(Ordering::Acquire);
+        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
+            self.arrived.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+            return;
+        }
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == gen {
+            if spins < 2000 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+}
+
+/// Sweeps until converged or `max_sweeps`, with `threads` threads (the caller's included).
+/// Needs the coloured order (`ws.colour_start` filled by `nlgs::prepare`).
+pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) -> SolveReport {
+    let nc = ws.rows.len();
+    let mut report = SolveReport {
+        contacts: nc as u32,
+        ..Default::default()
+    };
+    if nc == 0 {
+        report.converged = true;
+        return report;
+    }
+    debug_assert!(
+        ws.colour_start.len() >= 2,
+        "parallel sweep needs the coloured order"
+    );
+    let groups = ws.colour_start.len() - 1; // colours, then the sequential group
+    let colours = groups - 1;
+    ws.measure.clear();
+    ws.measure.resize(nc, [0.0; 2]);
+    let shared = Shared {
+        rows: ws.rows.as_mut_ptr(),
+        bodies: ws.bodies.as_mut_ptr(),
+        measure: ws.measure.as_mut_ptr(),
+    };
+    let start: &[u32] = &ws.colour_start;
+    let barrier = SpinBarrier {
+        arrived: AtomicU32::new(0),
+        generation: AtomicU32::new(0),
+        n: threads,
+    };
+    let stop = AtomicBool::new(false);
+    let check = sp.check_interval.max(1);
+    let relax = sp.relaxation;
+    let trace = &mut ws.trace;
+
+    // One thread's share of every sweep; thread 0 also sweeps the sequential group and judges.
+    let work = |t: u32, measuring: bool| {
+        for c in 0..colours {
+            let (s, e) = (start[c] as usize, start[c + 1] as usize);
+            let len = e - s;
+            let (lo, hi) = (
+                s + len * t as usize / threads as usize,
+                s + len * (t as usize + 1) / threads as usize,
+            );
+            // SAFETY: rows lo..hi belong to this thread in this colour; their bodies are
+            // touched by no other row of the colour.
+            unsafe { visit_range(&shared, lo, hi, relax, measuring) };
+            barrier.wait();
+        }
+        if t == 0 {
+            let (s, e) = (start[colours] as usize, nc);
+            unsafe { visit_range(&shared, s, e, relax, measuring) };
+        }
+        barrier.wait();
+    };
+
+    std::thread::scope(|scope| {
+        for t in 1..threads {
+            let work = &work;
+            let stop = &stop;
+            let barrier = &barrier;
+            scope.spawn(move || {
+                let mut sweeps = 0u32;
+                loop {
+                    sweeps += 1;
+                    let measuring = sweeps.is_multiple_of(check) || sweeps >= sp.max_sweeps;
+                    work(t, measuring);
+                    if measuring {
+                        barrier.wait(); // thread 0 has judged
+                        if stop.load(Ordering::Acquire) {
+                            return;
+                        }
+                    }
+                }
+            });
+        }
+        loop {
+            report.sweeps += 1;
+            let measuring = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
+            work(0, measuring);
+            if measuring {
+                // SAFETY: every thread is past the sweep's last barrier; only thread 0 reads.
+                let m = unsafe { std::slice::from_raw_parts(shared.measure, nc) };
+                let done = judge(sp, &mut report, reduce(m), trace);
+                stop.store(done, Ordering::Release);
+                barrier.wait();
+                if done {
+                    break;
+                }
+            }
+        }
+    });
+    report
+}
+
+/// Solves rows lo..hi in order.
+///
+/// # Safety
+/// No other thread may touch these rows, or the bodies they name, during the call.
+unsafe fn visit_range(sh: &Shared, lo: usize, hi: usize, relax: f64, measuring: bool) {
+    for k in lo..hi {
+        let r = &mut *sh.rows.add(k);
+        let ba = &mut *sh.bodies.add(r.a as usize);
+        let bb = &mut *sh.bodies.add(r.b as usize);
+        let (dp, new) = update(r, ba, bb, relax);
+        if measuring {
+            *sh.measure.add(k) = [norm(dp), norm(new)];
+        }
+    }
+}
+
+/// The convergence sums in row order (the sequential sweep's order of accumulation).
+fn reduce(m: &[[f64; 2]]) -> (f64, f64, f64, u32) {
+    let (mut sum_dp, mut max_dp, mut sum_p, mut loaded) = (0.0f64, 0.0f64, 0.0f64, 0u32);
+    for &[d, pm] in m {
+        sum_dp += d;
+        max_dp = max_dp.max(d);
+        sum_p += pm;
+        if pm > 0.0 {
+            loaded += 1;
+        }
+    }
+    (sum_dp, max_dp, sum_p, loaded)
+}
