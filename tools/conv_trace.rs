@@ -3,6 +3,10 @@
 //! max-norm change), then the distribution of sweeps per step.
 //!
 //! `cargo run --release --example conv_trace -- SCENARIO.toml PACKING.wgc STEPS [TRACE_EVERY]`
+//!
+//! With `TRACE_EVERY = budget`, after STEPS steps it instead repeats the next step from the
+//! same state with fixed budgets of K sweeps and prints the error of each wall force and of
+//! the contact impulses against a 30 000-sweep solve (how much a budget K buys in one step).
 
 use std::path::Path;
 use wetgran::scenario::Scenario;
@@ -16,7 +20,11 @@ fn main() -> anyhow::Result<()> {
     );
     let sc = Scenario::load(Path::new(&args[1]))?;
     let steps: u64 = args[3].parse()?;
-    let every: u64 = args.get(4).map(|a| a.parse()).transpose()?.unwrap_or(0);
+    let budget = args.get(4).is_some_and(|a| a == "budget");
+    let every: u64 = match args.get(4) {
+        Some(a) if !budget => a.parse()?,
+        _ => 0,
+    };
     let ck = wetgran::io::checkpoint::load(Path::new(&args[2]))?;
     let mut world = wetgran::scenario::build_world(&sc)?;
     world.particles = ck.world.particles;
@@ -46,6 +54,9 @@ fn main() -> anyhow::Result<()> {
             }
         }
     }
+    if budget {
+        return budget_errors(&world, &params);
+    }
     sweeps.sort_unstable();
     let n = sweeps.len();
     let mean = sweeps.iter().map(|&s| s as f64).sum::<f64>() / n as f64;
@@ -55,5 +66,64 @@ fn main() -> anyhow::Result<()> {
         sweeps[(9 * n) / 10],
         sweeps[n - 1]
     );
+    Ok(())
+}
+
+/// One step from the same state with K sweeps, against a 30 000-sweep reference.
+fn budget_errors(
+    world: &wetgran::world::World,
+    params: &wetgran::params::Params,
+) -> anyhow::Result<()> {
+    let solve = |k: u32| -> anyhow::Result<(Vec<f64>, Vec<u64>, Vec<[f64; 3]>)> {
+        let mut w = world.clone();
+        let mut p = params.clone();
+        p.solver.tolerance = 0.0;
+        p.solver.max_norm_tolerance = 0.0;
+        p.solver.max_sweeps = k;
+        p.solver.min_sweeps = 1;
+        let mut ws = Workspace::default();
+        step(&mut w, &p, &mut ws)?;
+        let imp = w.contacts.impulse.iter().map(|v| [v.x, v.y, v.z]).collect();
+        Ok((
+            ws.stats.solid.wall_force.clone(),
+            w.contacts.keys.clone(),
+            imp,
+        ))
+    };
+    let (f_ref, k_ref, p_ref) = solve(30_000)?;
+    let mean_f = f_ref.iter().map(|f| f.abs()).sum::<f64>() / f_ref.len() as f64;
+    let sum_p: f64 = p_ref
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+        .sum();
+    println!("# reference wall forces {f_ref:.3?}");
+    println!("K  max_wall_force_error/mean  L1_impulse_error/L1");
+    for k in [10u32, 30, 100, 300, 1000, 3000, 10_000] {
+        let (f, keys, p) = solve(k)?;
+        let fe = f
+            .iter()
+            .zip(&f_ref)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+            / mean_f;
+        // Impulse error over the union of contacts (missing = zero), keys sorted in both.
+        let (mut i, mut j, mut err) = (0, 0, 0.0);
+        while i < keys.len() || j < k_ref.len() {
+            let (a, b) = if j >= k_ref.len() || (i < keys.len() && keys[i] < k_ref[j]) {
+                i += 1;
+                (p[i - 1], [0.0; 3])
+            } else if i >= keys.len() || k_ref[j] < keys[i] {
+                j += 1;
+                ([0.0; 3], p_ref[j - 1])
+            } else {
+                i += 1;
+                j += 1;
+                (p[i - 1], p_ref[j - 1])
+            };
+            let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+            err += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        }
+        println!("{k} {fe:.3e} {:.3e}", err / sum_p);
+    }
     Ok(())
 }
