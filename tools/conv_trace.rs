@@ -69,12 +69,15 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Wall forces, contact keys and impulses after one step.
+type Solved = (Vec<f64>, Vec<u64>, Vec<[f64; 3]>);
+
 /// One step from the same state with K sweeps, against a 30 000-sweep reference.
 fn budget_errors(
     world: &wetgran::world::World,
     params: &wetgran::params::Params,
 ) -> anyhow::Result<()> {
-    let solve = |k: u32| -> anyhow::Result<(Vec<f64>, Vec<u64>, Vec<[f64; 3]>)> {
+    let solve = |k: u32| -> anyhow::Result<Solved> {
         let mut w = world.clone();
         let mut p = params.clone();
         p.solver.tolerance = 0.0;
