@@ -101,7 +101,7 @@ fn semantic_errors_are_refused() {
 fn every_shipped_scenario_is_valid() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
     let mut files = Vec::new();
-    for dir in [root.clone(), root.join("paper")] {
+    for dir in [root.clone(), root.join("paper"), root.join("study")] {
         for e in std::fs::read_dir(dir).unwrap() {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "toml") {
@@ -111,9 +111,17 @@ fn every_shipped_scenario_is_valid() {
     }
     files.sort();
     assert!(files.len() >= 6, "{files:?}");
+    // Each distinct packing is generated once (a dense 5000-grain start costs seconds, and the
+    // paper and study files share theirs); every file is parsed and validated.
+    let mut built: Vec<String> = Vec::new();
     for f in files {
         let sc = Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        let key = format!("{:?} {:?}", sc.particles, sc.walls);
+        if built.contains(&key) {
+            continue;
+        }
         let w = wetgran::scenario::build_world(&sc).unwrap_or_else(|e| panic!("{e}"));
         assert!(!w.particles.is_empty());
+        built.push(key);
     }
 }
