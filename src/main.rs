@@ -58,6 +58,12 @@ enum Command {
     Network(wetgran::cli::network::Args),
     /// Plot q–ε_A and ε_V–ε_A of one or several triaxial run folders (PNG).
     Plot(wetgran::cli::plot::Args),
+    /// List a run's instability events (CSV), with optional filters.
+    Events(wetgran::cli::events::Args),
+    /// Restore the state just before an event, verify its record bit for bit, write JSON + VTK.
+    Replay(wetgran::cli::replay::Args),
+    /// Morphogenesis of a liquid structure through its lineage (CSV or JSON).
+    History(wetgran::cli::history::Args),
 }
 
 fn main() -> ExitCode {
@@ -138,6 +144,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Envelope(args) => wetgran::cli::envelope::run(&args)?,
         Command::Plot(args) => wetgran::cli::plot::run(&args)?,
         Command::Network(args) => wetgran::cli::network::run(&args)?,
+        Command::Events(args) => wetgran::cli::events::run(&args)?,
+        Command::Replay(args) => wetgran::cli::replay::run(&args)?,
+        Command::History(args) => wetgran::cli::history::run(&args)?,
     }
     Ok(())
 }

@@ -41,7 +41,9 @@ fn every_flipped_byte_is_rejected() {
         let r = checkpoint::decode(&c, "flip");
         match (i, r) {
             (0..=7, Err(CheckpointError::NotACheckpoint { .. })) => {}
-            (8..=11, Err(CheckpointError::VersionMismatch { found, .. })) => assert_ne!(found, 1),
+            (8..=11, Err(CheckpointError::VersionMismatch { found, .. })) => {
+                assert_ne!(found, checkpoint::FORMAT_VERSION)
+            }
             // A flipped length byte may promise more bytes than the file has.
             (_, Err(CheckpointError::Truncated { .. })) => {}
             (_, Err(CheckpointError::Corrupted { .. })) => {}

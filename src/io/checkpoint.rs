@@ -16,7 +16,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub const MAGIC: &[u8; 8] = b"WETGRAN\x01";
-pub const FORMAT_VERSION: u32 = 1;
+/// 2: bridges carry a stable structure id; the liquid counts structure and event ids.
+pub const FORMAT_VERSION: u32 = 2;
 const ZSTD_LEVEL: i32 = 3;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -2,7 +2,9 @@
 //! summary). Observers only read the state between steps.
 
 use crate::diag::{hex, observe::observe, section_digests, world_digest};
+use crate::io::archive::{self, Keyframe};
 use crate::io::checkpoint::{self, CheckpointError};
+use crate::io::event_log;
 use crate::params::Params;
 use crate::scenario::{phases, Scenario};
 use crate::step::{self, StepError, Workspace};
@@ -10,7 +12,7 @@ use crate::world::World;
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -23,6 +25,8 @@ pub enum RunError {
     Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
     Scenario(#[from] crate::scenario::ScenarioError),
+    #[error(transparent)]
+    Archive(#[from] archive::ArchiveError),
     #[error("{error}; last good state saved to {saved}")]
     Step { error: StepError, saved: String },
 }
@@ -65,6 +69,14 @@ pub struct Runner {
     phase_log: Vec<(String, u64, Option<u64>)>,
     checkpoints: Vec<PathBuf>,
     started_at_step: u64,
+    /// The event log, appended after every step (unbuffered: a crash loses at most the
+    /// record being written, which the reader then drops with a warning).
+    events: std::fs::File,
+    keyframes: archive::Index,
+    last_keyframe: Instant,
+    /// Wall time spent writing the event log (the encoding is in the events stage timer).
+    log_time: Duration,
+    events_written: u64,
 }
 
 impl Runner {
@@ -153,6 +165,9 @@ impl Runner {
         series
             .write_all(kept.as_bytes())
             .map_err(io_err(&series_path))?;
+        let events = open_event_log(&out.join(event_log::FILE_NAME), world.clock.step)?;
+        let mut keyframes = archive::read_index(out).unwrap_or_default();
+        keyframes.cut(world.clock.step);
         let params = scenario.params();
         let started_at_step = world.clock.step;
         let phase_name = phases::current_name(&world, &params).to_string();
@@ -169,13 +184,19 @@ impl Runner {
             phase_log: vec![(phase_name, started_at_step, None)],
             checkpoints: Vec::new(),
             started_at_step,
+            events,
+            keyframes,
+            last_keyframe: Instant::now(),
+            log_time: Duration::ZERO,
+            events_written: 0,
         })
     }
 
-    fn save(&mut self, name: &str) -> Result<PathBuf, RunError> {
+    /// Writes a checkpoint; with a `reason` it is a keyframe and goes into the archive index.
+    fn save(&mut self, name: &str, reason: Option<&str>) -> Result<PathBuf, RunError> {
         let path = self.out.join("checkpoints").join(name);
         let phase = phases::current_name(&self.world, &self.params).to_string();
-        checkpoint::save(
+        let header = checkpoint::save(
             &path,
             &self.world,
             &self.scenario.name,
@@ -183,8 +204,33 @@ impl Runner {
             &self.scenario_hash,
             &phase,
         )?;
+        if let Some(reason) = reason {
+            self.keyframes.add(Keyframe {
+                step: header.step,
+                file: name.to_string(),
+                world_digest: header.world_digest,
+                reason: reason.to_string(),
+                bytes: std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0),
+            });
+            archive::write_index(&self.out, &self.keyframes)?;
+            self.last_keyframe = Instant::now();
+        }
         self.checkpoints.push(path.clone());
         Ok(path)
+    }
+
+    /// Appends this step's event records to the log.
+    fn write_events(&mut self) -> Result<(), RunError> {
+        let ev = &self.ws.events;
+        if ev.count == 0 {
+            return Ok(());
+        }
+        let t = Instant::now();
+        let path = self.out.join(event_log::FILE_NAME);
+        self.events.write_all(&ev.bytes).map_err(io_err(&path))?;
+        self.events_written += ev.count as u64;
+        self.log_time += t.elapsed();
+        Ok(())
     }
 
     fn write_row(&mut self) -> Result<(), RunError> {
@@ -235,9 +281,11 @@ impl Runner {
         let out = &self.out.clone();
         let every = self.scenario.output.series_every;
         let ck_every = self.scenario.output.checkpoint_every;
+        let ck_seconds = self.scenario.output.keyframe_seconds;
         if self.world.clock.step == 0 && !phases::finished(&self.world, &self.params) {
-            self.save(&format!("ckpt_{:010}.wgc", 0))?;
+            self.save(&format!("ckpt_{:010}.wgc", 0), Some("start"))?;
         }
+        self.last_keyframe = Instant::now();
         loop {
             if phases::finished(&self.world, &self.params)
                 || opts.until_step.is_some_and(|u| self.world.clock.step >= u)
@@ -245,13 +293,14 @@ impl Runner {
                 break;
             }
             if let Err(error) = step::step(&mut self.world, &self.params, &mut self.ws) {
-                let saved = self.save("last_good.wgc")?;
+                let saved = self.save("last_good.wgc", None)?;
                 self.write_summary(t0, false, Some(&error.to_string()))?;
                 return Err(RunError::Step {
                     error,
                     saved: saved.display().to_string(),
                 });
             }
+            self.write_events()?;
             let step = self.world.clock.step;
             let phase_end = self.world.phase.ended;
             if step.is_multiple_of(every) || phase_end {
@@ -260,7 +309,7 @@ impl Runner {
             if phase_end {
                 let idx = self.world.phase.index;
                 let name = phases::current_name(&self.world, &self.params).to_string();
-                self.save(&format!("phase_{idx}_{name}.wgc"))?;
+                self.save(&format!("phase_{idx}_{name}.wgc"), Some("phase_end"))?;
                 if let Some(last) = self.phase_log.last_mut() {
                     last.2 = Some(step);
                 }
@@ -269,7 +318,9 @@ impl Runner {
                 }
             }
             if ck_every > 0 && step.is_multiple_of(ck_every) {
-                self.save(&format!("ckpt_{step:010}.wgc"))?;
+                self.save(&format!("ckpt_{step:010}.wgc"), Some("every"))?;
+            } else if ck_seconds > 0.0 && self.last_keyframe.elapsed().as_secs_f64() >= ck_seconds {
+                self.save(&format!("ckpt_{step:010}.wgc"), Some("wall_clock"))?;
             }
             let done = step - self.started_at_step;
             if let Some(b) = &bar {
@@ -295,7 +346,7 @@ impl Runner {
             format!("ckpt_{:010}.wgc", self.world.clock.step)
         };
         if !self.checkpoints.iter().any(|p| p.ends_with(&final_name)) {
-            self.save(&final_name)?;
+            self.save(&final_name, Some("end"))?;
         }
         self.write_summary(t0, finished, None)?;
         Ok(RunOutcome {
@@ -352,7 +403,9 @@ impl Runner {
             "wall_seconds": {
                 "total": t0.elapsed().as_secs_f64(),
                 "stages": timers,
+                "event_log_write": self.log_time.as_secs_f64(),
             },
+            "events_written": self.events_written,
             "solver": {
                 "norm": "relative L1 impulse change per sweep, and max|dP|/mean|P|",
                 "tolerance": sp.tolerance,
@@ -438,6 +491,37 @@ pub fn block_mean(x: &[f64], blocks: usize) -> (Option<f64>, Option<f64>) {
     let m = means.iter().sum::<f64>() / blocks as f64;
     let var = means.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (blocks - 1) as f64;
     (Some(mean), Some((var / blocks as f64).sqrt()))
+}
+
+/// Opens the event log for appending after the records of steps before `step` (a resumed run
+/// cuts it back, as the series, so that it continues with the same bytes); anything else in
+/// the file (a torn tail, records of later steps, a file that is not a log) is dropped.
+fn open_event_log(path: &Path, step: u64) -> Result<std::fs::File, RunError> {
+    let keep = match event_log::read(path) {
+        Ok(log) => {
+            let first_later = log.records.partition_point(|r| r.step < step);
+            match log.payloads.get(first_later) {
+                Some(p) => p.start as u64 - 4,
+                None => log.valid_len,
+            }
+        }
+        Err(_) => 0,
+    };
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .write(true)
+        .truncate(false)
+        .open(path)
+        .map_err(io_err(path))?;
+    f.set_len(keep).map_err(io_err(path))?;
+    if keep < event_log::HEADER_LEN as u64 {
+        f.set_len(0).map_err(io_err(path))?;
+        f.write_all(&event_log::header_bytes())
+            .map_err(io_err(path))?;
+    }
+    use std::io::Seek;
+    f.seek(std::io::SeekFrom::End(0)).map_err(io_err(path))?;
+    Ok(f)
 }
 
 fn series_header(walls: &[String]) -> String {

@@ -308,8 +308,12 @@ pub struct StopSpec {
 pub struct OutputSpec {
     /// A `series.csv` row every this many steps.
     pub series_every: u64,
-    /// A checkpoint every this many steps (0 = only phase ends and the end).
+    /// A checkpoint (keyframe) every this many steps (0 = only phase ends and the end).
     pub checkpoint_every: u64,
+    /// Also a keyframe once this much wall time (s) has passed since the last one (0 = off).
+    /// Decides only when a keyframe is written, never the physics; the set of keyframe files
+    /// then differs from run to run.
+    pub keyframe_seconds: f64,
 }
 
 impl Default for OutputSpec {
@@ -317,6 +321,7 @@ impl Default for OutputSpec {
         OutputSpec {
             series_every: 100,
             checkpoint_every: 0,
+            keyframe_seconds: 0.0,
         }
     }
 }

@@ -429,6 +429,7 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
     if sc.output.series_every == 0 {
         c.fail("output.series_every", "must be ≥ 1".into());
     }
+    c.non_negative("output.keyframe_seconds", sc.output.keyframe_seconds);
     match c.errors.into_iter().next() {
         Some(e) => Err(e),
         None => Ok(()),

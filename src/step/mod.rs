@@ -57,6 +57,8 @@ pub struct StepStats {
 pub struct Workspace {
     pub solid: solid::SolidWorkspace,
     pub bridges: events::bridges::BridgeScratch,
+    /// This step's event records (the Runner appends them to the run's event log).
+    pub events: crate::io::event_log::EventBuffer,
     pub stats: StepStats,
     pub timers: StageTimers,
     /// Solver totals over the run (for summaries).
@@ -124,6 +126,19 @@ fn accumulate(world: &mut World, params: &Params, stats: &StepStats) {
 /// Advances the world by one time step. On error the world is left in a valid state before
 /// the step's solid stages (at most the phase settings of stage 0 applied).
 pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<(), StepError> {
+    step_until(world, params, ws, None).map(|_| ())
+}
+
+/// The step, optionally stopped inside stage 7 just before the event of order `stop` (replay:
+/// the same code path as every step, not a copy). Returns true when it stopped there; the
+/// world is then the state just before that event, with the clock not advanced.
+pub fn step_until(
+    world: &mut World,
+    params: &Params,
+    ws: &mut Workspace,
+    stop: Option<u32>,
+) -> Result<bool, StepError> {
+    ws.events.clear();
     let sp = &params.solver;
     if crate::scenario::phases::finished(world, params) {
         return Err(StepError::Finished {
@@ -135,7 +150,8 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     // needs restoring — and nothing is allocated per step for it.
     let was_dry = world.liquid.is_none();
     crate::scenario::phases::begin_step(world, params);
-    if was_dry && world.liquid.is_some() {
+    let wetted = was_dry && world.liquid.is_some();
+    if wetted {
         check_pendular(world, params)?;
     }
     let rng_before = world.rng.solver.clone();
@@ -172,15 +188,24 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     ws.timers.liquid += t.elapsed();
 
     let t = Instant::now();
-    ws.stats.bridges =
-        events::resolve(world, params, &ws.solid.keys, &mut ws.bridges).map_err(|e| {
-            StepError::Liquid {
-                step: world.clock.step,
-                message: e.to_string(),
-            }
-        })?;
+    let how = events::Resolve { wetted, stop };
+    ws.stats.bridges = events::resolve(
+        world,
+        params,
+        &ws.solid.keys,
+        &mut ws.bridges,
+        &mut ws.events,
+        how,
+    )
+    .map_err(|e| StepError::Liquid {
+        step: world.clock.step,
+        message: e.to_string(),
+    })?;
     ws.timers.events += t.elapsed();
     if let Some(b) = ws.stats.bridges {
+        if b.stopped {
+            return Ok(true);
+        }
         // Liquid volume is an invariant: Σ film + Σ bridges = total, to round-off.
         if b.volume_error.abs() > 1e-12 {
             return Err(StepError::LiquidNotConserved {
@@ -197,5 +222,5 @@ pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<()
     world.clock.step += 1;
     accumulate(world, params, &ws.stats);
     crate::scenario::phases::end_step(world, params);
-    Ok(())
+    Ok(false)
 }

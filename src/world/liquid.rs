@@ -2,6 +2,9 @@ use serde::{Deserialize, Serialize};
 
 /// Pendular liquid: films on the grains and two-grain bridges (paper §2.2.1). Every volume is
 /// here, so `Σ film + Σ bridges = total` is an invariant checked every step.
+///
+/// The liquid structures are the bridges; a grain's film is the grain's own liquid, not a
+/// structure (it has no id and no lineage: the event log records it per grain).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Liquid {
     /// Film volume carried by each grain (liquid not in any structure).
@@ -10,17 +13,31 @@ pub struct Liquid {
     pub bridges: Vec<Bridge>,
     /// Total liquid volume when the liquid was put in (the conservation reference).
     pub total: f64,
+    /// The id the next liquid structure gets (ids start at 1; 0 means "no structure" in the
+    /// event log's lineage links). Saved, so a resumed run hands out the same ids.
+    pub next_structure: u64,
+    /// The id the next instability event gets (monotone over the run, from 0).
+    pub next_event: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bridge {
     pub key: u64,
     pub volume: f64,
+    /// Stable structure id: kept while the bridge lives, never reused.
+    pub id: u64,
 }
 
 impl Liquid {
     /// Σ film + Σ bridges, summed in a fixed order.
     pub fn volume(&self) -> f64 {
         self.film.iter().sum::<f64>() + self.bridges.iter().map(|b| b.volume).sum::<f64>()
+    }
+
+    /// A fresh structure id.
+    pub fn new_structure_id(&mut self) -> u64 {
+        let id = self.next_structure;
+        self.next_structure += 1;
+        id
     }
 }

@@ -5,10 +5,17 @@
 //! film when it has none), and the capillary forces the bridges exert in the next step.
 //!
 //! Choices (brief [PROPOSED], named here): a new bridge takes V = V_f,i/n_i + V_f,j/n_j with n
-//! the number of bridges forming on that grain in this step; with both films empty it is seeded
-//! with 1e-5 R³ taken equally from the two grains' other bridges, and does not form if they
-//! have none; no bridge forms on a grain closer than `wall_exclusion_radii` radii to a wall.
+//! the number of bridges still to form on that grain in this step; with both films empty it is
+//! seeded with 1e-5 R³ taken equally from the two grains' other bridges, and does not form if
+//! they have none; no bridge forms on a grain closer than `wall_exclusion_radii` radii to a wall.
+//!
+//! Events are applied one at a time, ruptures first, each stage in key order, and each reads
+//! the state the previous one left (a bridge that gained liquid from a neighbour's rupture is
+//! tested with its new volume). So "the state just before event k" exists, and replay can stop
+//! there (`stop`). Each event writes its record into the step's [`EventBuffer`].
 
+use super::record::{self, Adjacency};
+use crate::io::event_log::{Criterion, EventBuffer};
 use crate::scenario::LiquidSpec;
 use crate::step::liquid::laws::BridgeError;
 use crate::world::{split_key, Bridge, Liquid, PairForce, World};
@@ -19,12 +26,9 @@ const SEED_VOLUME: f64 = 1e-5;
 /// Scratch of the bridge events; never saved.
 #[derive(Default, Debug)]
 pub struct BridgeScratch {
-    ruptured: Vec<bool>,
-    survivors: Vec<u32>,
-    gain: Vec<f64>,
+    adj: Adjacency,
     forming: Vec<u32>,
     forming_keys: Vec<u64>,
-    film0: Vec<f64>,
     new: Vec<Bridge>,
 }
 
@@ -36,6 +40,8 @@ pub struct BridgeStats {
     pub ruptured: u32,
     /// (Σ film + Σ bridges − total) / total after the step.
     pub volume_error: f64,
+    /// The stage stopped before the event it was asked to stop at (replay).
+    pub stopped: bool,
 }
 
 /// The liquid put in when its phase starts: every grain gets the film volume, or, for a target
@@ -50,6 +56,8 @@ pub fn wet(world: &World, l: &LiquidSpec) -> Liquid {
             film,
             bridges: Vec::new(),
             total,
+            next_structure: 1,
+            next_event: 0,
         };
     };
     let ext = crate::step::solid::detect::box_extents(world);
@@ -70,9 +78,14 @@ pub fn wet(world: &World, l: &LiquidSpec) -> Liquid {
     } else {
         wc * v_void / keys.len() as f64
     };
-    let bridges: Vec<Bridge> = keys
-        .iter()
-        .map(|&key| Bridge { key, volume: each })
+    // Structure ids start at 1, in key order.
+    let bridges: Vec<Bridge> = (1..)
+        .zip(&keys)
+        .map(|(id, &key)| Bridge {
+            key,
+            volume: each,
+            id,
+        })
         .collect();
     // With no contact to hold it, the liquid stays on the grains as film.
     let film = if keys.is_empty() {
@@ -82,8 +95,10 @@ pub fn wet(world: &World, l: &LiquidSpec) -> Liquid {
     };
     let mut liq = Liquid {
         film,
+        next_structure: bridges.len() as u64 + 1,
         bridges,
         total: 0.0,
+        next_event: 0,
     };
     liq.total = liq.volume();
     liq
@@ -98,88 +113,141 @@ fn eligible(world: &World, l: &LiquidSpec, i: usize) -> bool {
         .all(|w| w.distance(x) >= l.wall_exclusion_radii * r)
 }
 
-fn gap(world: &World, i: usize, j: usize) -> f64 {
+pub(super) fn gap(world: &World, i: usize, j: usize) -> f64 {
     let p = &world.particles;
     (p.pos[j] - p.pos[i]).norm() - p.radius[i] - p.radius[j]
 }
 
-fn theta(l: &LiquidSpec) -> f64 {
+pub(super) fn theta(l: &LiquidSpec) -> f64 {
     l.contact_angle_deg * (std::f64::consts::PI / 180.0)
 }
 
-/// Rupture (d3), then formation at the contacts of this step (`candidates`, sorted keys).
+/// How one call of the stage is asked to run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Resolve {
+    /// The liquid was put in at this step's start: its wetting record comes first.
+    pub wetted: bool,
+    /// Stop before applying the event of this order (replay); None = resolve everything.
+    pub stop: Option<u32>,
+}
+
+/// Wetting record, ruptures (d3), then formation at the contacts of this step (`candidates`,
+/// sorted keys). With `how.stop` = Some(k) it returns, `stopped` set, in the state just before
+/// event k of the step (the bridge list is valid; the step is then incomplete).
 pub fn resolve(
     world: &mut World,
     l: &LiquidSpec,
     candidates: &[u64],
     s: &mut BridgeScratch,
+    log: &mut EventBuffer,
+    how: Resolve,
 ) -> Result<BridgeStats, BridgeError> {
     let Some(mut liq) = world.liquid.take() else {
         return Ok(BridgeStats::default());
     };
+    let r = stages(world, l, candidates, s, log, how, &mut liq);
+    s.adj.compact(&mut liq.bridges);
+    if !s.new.is_empty() {
+        liq.bridges.append(&mut s.new);
+        liq.bridges.sort_unstable_by_key(|b| b.key);
+    }
+    let mut stats = r?;
+    stats.bridges = liq.bridges.len() as u32;
+    stats.volume_error = if liq.total > 0.0 {
+        (liq.volume() - liq.total) / liq.total
+    } else {
+        0.0
+    };
+    world.liquid = Some(liq);
+    Ok(stats)
+}
+
+/// The events, applied to `liq` (taken out of `world`); bridges that ruptured are only marked
+/// dead and new ones wait in `s.new`, so indices stay valid until [`resolve`] compacts.
+fn stages(
+    world: &World,
+    l: &LiquidSpec,
+    candidates: &[u64],
+    s: &mut BridgeScratch,
+    log: &mut EventBuffer,
+    how: Resolve,
+    liq: &mut Liquid,
+) -> Result<BridgeStats, BridgeError> {
     let law = l.law.law();
     let n = world.particles.len();
     let th = theta(l);
     let mut stats = BridgeStats::default();
+    let ev = record::Event {
+        world,
+        law,
+        theta: th,
+        gamma: l.surface_tension,
+        step: world.clock.step,
+    };
+    let mut order = 0u32;
+    let stop_here = |order: u32, stats: &mut BridgeStats| {
+        stats.stopped = how.stop == Some(order);
+        stats.stopped
+    };
+    s.adj.build(&liq.bridges, n);
+    if how.wetted {
+        if stop_here(order, &mut stats) {
+            return Ok(stats);
+        }
+        if log.enabled {
+            ev.wetting(log, liq, order);
+        }
+        liq.next_event += 1;
+        order += 1;
+    }
 
-    // d3: decide every rupture on the start-of-stage volumes, then redistribute.
-    s.ruptured.clear();
-    s.survivors.clear();
-    s.survivors.resize(n, 0);
-    s.gain.clear();
-    s.gain.resize(n, 0.0);
-    for b in &liq.bridges {
+    // d3, one bridge at a time in key order.
+    for m in 0..liq.bridges.len() {
+        let b = liq.bridges[m];
         let (i, j) = split_key(b.key);
         let (i, j) = (i as usize, j as usize);
         let p = &world.particles;
-        let sc = match law.rupture_gap_between(b.volume, p.radius[i], p.radius[j], th) {
-            Ok(sc) => sc,
-            Err(e) => {
-                world.liquid = Some(liq);
-                return Err(e);
-            }
-        };
-        let broken = gap(world, i, j) >= sc;
-        s.ruptured.push(broken);
-        if !broken {
-            s.survivors[i] += 1;
-            s.survivors[j] += 1;
+        let sc = law.rupture_gap_between(b.volume, p.radius[i], p.radius[j], th)?;
+        let g = gap(world, i, j);
+        if g < sc {
+            continue;
         }
-    }
-    for (b, &broken) in liq.bridges.iter().zip(&s.ruptured) {
-        if broken {
-            let (i, j) = split_key(b.key);
-            for g in [i as usize, j as usize] {
-                if s.survivors[g] > 0 {
-                    s.gain[g] += 0.5 * b.volume;
-                } else {
-                    liq.film[g] += 0.5 * b.volume;
+        if stop_here(order, &mut stats) {
+            return Ok(stats);
+        }
+        if log.enabled {
+            let e = (Criterion::D3, order, i, j, b.key);
+            ev.before(log, liq, &s.adj, e, Some(m), true, &[g, sc]);
+        }
+        s.adj.kill(m, i, j);
+        for g in [i, j] {
+            let half = 0.5 * b.volume;
+            let others = s.adj.alive_on(g);
+            if others > 0 {
+                let share = half / others as f64;
+                for m2 in s.adj.alive_bridges(g) {
+                    liq.bridges[m2].volume += share;
                 }
+            } else {
+                liq.film[g] += half;
             }
-            stats.ruptured += 1;
         }
-    }
-    let mut k = 0;
-    liq.bridges.retain(|_| {
-        k += 1;
-        !s.ruptured[k - 1]
-    });
-    for b in &mut liq.bridges {
-        let (i, j) = split_key(b.key);
-        let (i, j) = (i as usize, j as usize);
-        b.volume += s.gain[i] / s.survivors[i] as f64 + s.gain[j] / s.survivors[j] as f64;
+        if log.enabled {
+            ev.after(log, liq, &s.adj, (i, j), None, true, (b.id, 0));
+        }
+        liq.next_event += 1;
+        order += 1;
+        stats.ruptured += 1;
     }
 
     // Formation at contact: count the bridges forming on each grain first.
     s.forming.clear();
     s.forming.resize(n, 0);
-    s.new.clear();
-    let has = |liq: &Liquid, key: u64| liq.bridges.binary_search_by_key(&key, |b| b.key).is_ok();
     s.forming_keys.clear();
     for &key in candidates {
         let (i, j) = split_key(key);
         let (i, j) = (i as usize, j as usize);
-        if j >= n || has(&liq, key) {
+        if j >= n || s.adj.has_alive(&liq.bridges, key) {
             continue;
         }
         // "At contact": the pair carried a contact impulse in this step (CD closes contacts to
@@ -194,55 +262,65 @@ pub fn resolve(
             s.forming_keys.push(key);
         }
     }
-    s.film0.clear();
-    s.film0.extend_from_slice(&liq.film);
-    for &key in &s.forming_keys {
+    for k in 0..s.forming_keys.len() {
+        let key = s.forming_keys[k];
         let (i, j) = split_key(key);
         let (i, j) = (i as usize, j as usize);
-        let mut v = s.film0[i] / s.forming[i] as f64 + s.film0[j] / s.forming[j] as f64;
-        if v > 0.0 {
-            liq.film[i] = 0.0;
-            liq.film[j] = 0.0;
-        } else {
+        // Each grain's film is shared over the bridges still to form on it; the last takes
+        // what is left, so the film empties exactly.
+        let take = |film: f64, left: u32| if left > 1 { film / left as f64 } else { film };
+        let (vi, vj) = (
+            take(liq.film[i], s.forming[i]),
+            take(liq.film[j], s.forming[j]),
+        );
+        s.forming[i] -= 1;
+        s.forming[j] -= 1;
+        let seeded = vi + vj <= 0.0;
+        let (share, donors) = if seeded {
             // Seed from the other bridges of both grains, equally.
             let rmin = world.particles.radius[i].min(world.particles.radius[j]);
             let seed = SEED_VOLUME * rmin * rmin * rmin;
-            let donors: Vec<usize> = liq
-                .bridges
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| {
-                    let (a, c) = split_key(b.key);
-                    [a as usize, c as usize].iter().any(|&g| g == i || g == j)
-                })
-                .map(|(m, _)| m)
-                .collect();
-            if donors.is_empty() {
+            let donors = s.adj.alive_on(i) + s.adj.alive_on(j);
+            if donors == 0 {
                 continue;
             }
-            let share = seed / donors.len() as f64;
-            if donors.iter().any(|&m| liq.bridges[m].volume <= share) {
+            let share = seed / donors as f64;
+            let mut all = s.adj.alive_bridges(i).chain(s.adj.alive_bridges(j));
+            if all.any(|m| liq.bridges[m].volume <= share) {
                 continue;
             }
-            for &m in &donors {
+            (share, donors)
+        } else {
+            (0.0, 0)
+        };
+        if stop_here(order, &mut stats) {
+            return Ok(stats);
+        }
+        let g = gap(world, i, j);
+        if log.enabled {
+            let e = (Criterion::Formation, order, i, j, key);
+            ev.before(log, liq, &s.adj, e, None, seeded, &[g]);
+        }
+        let v = if seeded {
+            for m in s.adj.alive_bridges(i).chain(s.adj.alive_bridges(j)) {
                 liq.bridges[m].volume -= share;
             }
-            v = share * donors.len() as f64;
+            share * donors as f64
+        } else {
+            liq.film[i] -= vi;
+            liq.film[j] -= vj;
+            vi + vj
+        };
+        let id = liq.new_structure_id();
+        let nb = Bridge { key, volume: v, id };
+        s.new.push(nb);
+        if log.enabled {
+            ev.after(log, liq, &s.adj, (i, j), Some(&nb), seeded, (0, id));
         }
-        s.new.push(Bridge { key, volume: v });
+        liq.next_event += 1;
+        order += 1;
         stats.formed += 1;
     }
-    if !s.new.is_empty() {
-        liq.bridges.append(&mut s.new);
-        liq.bridges.sort_unstable_by_key(|b| b.key);
-    }
-    stats.bridges = liq.bridges.len() as u32;
-    stats.volume_error = if liq.total > 0.0 {
-        (liq.volume() - liq.total) / liq.total
-    } else {
-        0.0
-    };
-    world.liquid = Some(liq);
     Ok(stats)
 }
 

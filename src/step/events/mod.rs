@@ -1,23 +1,33 @@
-//! Stage 7: instability events. So far the pendular ones: bridge formation at contact and
-//! rupture d3 (with redistribution), then the capillary forces for the next step. A dry
-//! world does nothing here.
+//! Stage 7: instability events. So far the pendular ones: the liquid put in (wetting), bridge
+//! rupture d3 (with redistribution) and formation at contact, then the capillary forces for the
+//! next step. Every event writes a record into the step's event buffer
+//! (`io::event_log`). A dry world does nothing here.
 
 pub mod bridges;
+pub mod record;
 
+use crate::io::event_log::EventBuffer;
 use crate::params::Params;
 use crate::world::World;
 
-/// Returns the bridge statistics of this step (None when dry).
+pub use bridges::Resolve;
+
+/// Returns the bridge statistics of this step (None when dry). When `how.stop` stopped the
+/// stage, the capillary forces are not recomputed (the step is left incomplete on purpose).
 pub fn resolve(
     world: &mut World,
     params: &Params,
     candidates: &[u64],
     scratch: &mut bridges::BridgeScratch,
+    log: &mut EventBuffer,
+    how: Resolve,
 ) -> Result<Option<bridges::BridgeStats>, crate::step::liquid::laws::BridgeError> {
     let (Some(l), Some(_)) = (params.liquid.as_ref(), world.liquid.as_ref()) else {
         return Ok(None);
     };
-    let stats = bridges::resolve(world, l, candidates, scratch)?;
-    bridges::capillary_forces(world, l)?;
+    let stats = bridges::resolve(world, l, candidates, scratch, log, how)?;
+    if !stats.stopped {
+        bridges::capillary_forces(world, l)?;
+    }
     Ok(Some(stats))
 }
