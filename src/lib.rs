@@ -6,7 +6,8 @@
 //! * [`world::World`] — the whole state; serialised, it is the checkpoint.
 //! * [`step::step`] — the only function that advances time, stage by stage.
 //! * [`scenario`] — TOML scenario files → `World` + [`params::Params`].
-//! * [`io::checkpoint`] — atomic, checksummed, versioned checkpoints.
+//! * [`io::checkpoint`] — atomic, checksummed, versioned checkpoints; [`io::archive`] — the
+//!   keyframe index of a run; [`io::event_log`] — the instability event log.
 //! * [`diag`] — per-section digests of the state.
 //!
 //! Determinism contract: same binary + scenario + seed ⇒ identical state bytes at every step;

@@ -11,40 +11,13 @@ use std::sync::OnceLock;
 use wetgran::io::event_log::{self, Criterion};
 
 /// θ = 10° keeps the i1 check (exact table, θ = 5° only) out of the way: no table build.
-const WET_POUR: &str = r#"
-name = "wet-pour"
-seed = 3
-dt = 0.002
-[material]
-friction = 0.3
-[solver]
-tolerance = 1e-5
-max_norm_tolerance = 1e-3
-max_sweeps = 300
-[walls.box]
-min = [0.0, 0.0, 0.0]
-max = [5.0, 5.0, 5.0]
-[particles]
-kind = "random"
-count = 60
-radius = 0.5
-min = [0.0, 0.0, 0.0]
-max = [5.0, 5.0, 5.0]
-max_speed = 1.5
-[[phases]]
-name = "collide"
-stop = { max_steps = 300 }
-[liquid]
-film_volume = 0.002
-wall_exclusion_radii = 0.0
-contact_angle_deg = 10.0
-[output]
-series_every = 10
-checkpoint_every = 50
-"#;
+fn wet_pour() -> String {
+    // No wall-clock keyframes: the resume test compares the keyframe index byte for byte.
+    format!("{WET_POUR}contact_angle_deg = 10.0\n[output]\nseries_every = 10\ncheckpoint_every = 50\nkeyframe_seconds = 0.0\n")
+}
 
 fn scenario() -> wetgran::scenario::Scenario {
-    wetgran::scenario::Scenario::parse(WET_POUR, "wet-pour").unwrap()
+    wetgran::scenario::Scenario::parse(&wet_pour(), "wet-pour").unwrap()
 }
 
 /// One full run shared by the tests of this file.

@@ -110,33 +110,7 @@ fn bridge_holds_below_its_force_and_lets_go_above() {
 /// resumable with liquid in the state.
 #[test]
 fn wet_pour_conserves_liquid_and_resumes_exactly() {
-    let toml = r#"
-name = "wet-gas"
-seed = 3
-dt = 0.002
-[material]
-friction = 0.3
-[solver]
-tolerance = 1e-5
-max_norm_tolerance = 1e-3
-max_sweeps = 300
-[walls.box]
-min = [0.0, 0.0, 0.0]
-max = [5.0, 5.0, 5.0]
-[particles]
-kind = "random"
-count = 60
-radius = 0.5
-min = [0.0, 0.0, 0.0]
-max = [5.0, 5.0, 5.0]
-max_speed = 1.5
-[[phases]]
-name = "collide"
-stop = { max_steps = 300 }
-[liquid]
-film_volume = 0.002
-wall_exclusion_radii = 0.0
-"#;
+    let toml = WET_POUR;
     let run = |k: Option<u64>| {
         let (mut w, p, mut ws) = setup(toml);
         let mut digests = Vec::new();

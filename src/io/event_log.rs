@@ -343,8 +343,8 @@ pub fn parse(bytes: Vec<u8>, path: &str) -> Result<EventLog, EventLogError> {
             break;
         }
         let payload = &bytes[start..start + len];
-        if &blake3::hash(payload).as_bytes()[..CHECK_LEN]
-            != &bytes[start + len..start + len + CHECK_LEN]
+        if blake3::hash(payload).as_bytes()[..CHECK_LEN]
+            != bytes[start + len..start + len + CHECK_LEN]
         {
             log.truncation = Some(stop(at, n, "a record with a bad checksum"));
             break;

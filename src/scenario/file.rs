@@ -312,7 +312,8 @@ pub struct OutputSpec {
     pub checkpoint_every: u64,
     /// Also a keyframe once this much wall time (s) has passed since the last one (0 = off).
     /// Decides only when a keyframe is written, never the physics; the set of keyframe files
-    /// then differs from run to run.
+    /// then differs from run to run. The default 20 s bounds the stepping of a replay to about
+    /// 20 s at any N; at N = 5000 it costs ≈ 20 MB of keyframes per 1000 steps (benches/events.rs).
     pub keyframe_seconds: f64,
 }
 
@@ -321,7 +322,7 @@ impl Default for OutputSpec {
         OutputSpec {
             series_every: 100,
             checkpoint_every: 0,
-            keyframe_seconds: 0.0,
+            keyframe_seconds: 20.0,
         }
     }
 }

@@ -82,3 +82,33 @@ stop = { max_steps = 150 }
 series_every = 10
 checkpoint_every = 100
 "#;
+
+/// A small wet pour: 60 grains with films collide in a box for 300 steps, so bridges form and
+/// rupture. Ends inside `[liquid]`, so a test can append liquid keys and further tables.
+pub const WET_POUR: &str = r#"
+name = "wet-gas"
+seed = 3
+dt = 0.002
+[material]
+friction = 0.3
+[solver]
+tolerance = 1e-5
+max_norm_tolerance = 1e-3
+max_sweeps = 300
+[walls.box]
+min = [0.0, 0.0, 0.0]
+max = [5.0, 5.0, 5.0]
+[particles]
+kind = "random"
+count = 60
+radius = 0.5
+min = [0.0, 0.0, 0.0]
+max = [5.0, 5.0, 5.0]
+max_speed = 1.5
+[[phases]]
+name = "collide"
+stop = { max_steps = 300 }
+[liquid]
+film_volume = 0.002
+wall_exclusion_radii = 0.0
+"#;
