@@ -8,7 +8,7 @@
 //! digests must agree. Prints the logging overhead as a fraction of step time, the log and
 //! checkpoint sizes, the keyframe load time, and for a range of keyframe intervals the archive
 //! size per 1000 steps and the replay time (load + steps from the keyframe + the event's step
-//! twice), modelled from these measured costs. `-- scenario N` prints the scenario instead.
+//! twice), modelled from these measured costs. `-- scenario N` prints the scenario instead. `-- scenario N` prints the scenario instead.
 
 use std::io::Write;
 use std::time::{Duration, Instant};
@@ -103,6 +103,11 @@ fn main() {
         .filter_map(|a| a.parse().ok())
         .collect();
     let n = args.first().copied().unwrap_or(5000) as u32;
+    // `-- scenario N`: print the scenario (tools/replay_timing.sh runs it with the CLI).
+    if std::env::args().any(|a| a == "scenario") {
+        print!("{}", scenario(n));
+        return;
+    }
     let steps = args.get(1).copied().unwrap_or(100);
     let sc = Scenario::parse(&scenario(n), "bench").unwrap();
     let t = Instant::now();

@@ -151,15 +151,19 @@ pub fn resolve(
         liq.bridges.append(&mut s.new);
         liq.bridges.sort_unstable_by_key(|b| b.key);
     }
-    let mut stats = r?;
-    stats.bridges = liq.bridges.len() as u32;
-    stats.volume_error = if liq.total > 0.0 {
+    let bridges = liq.bridges.len() as u32;
+    let volume_error = if liq.total > 0.0 {
         (liq.volume() - liq.total) / liq.total
     } else {
         0.0
     };
+    // Back in the world before any error leaves: a failed step keeps a valid liquid.
     world.liquid = Some(liq);
-    Ok(stats)
+    Ok(BridgeStats {
+        bridges,
+        volume_error,
+        ..r?
+    })
 }
 
 /// The events, applied to `liq` (taken out of `world`); bridges that ruptured are only marked
