@@ -16,8 +16,9 @@
 //! events within that step. A structure that is in `before` and not in `after` disappeared; one
 //! only in `after` appeared; `links` name the lineage explicitly (0 = no structure: liquid from
 //! or to films, or the liquid put in). Cluster events with many elements and several parents
-//! and children fit the same record. The digest hashes the canonical bytes of the grains the
-//! event reads (positions, radii), the gap, and the whole `before` section.
+//! and children fit the same record. The digest hashes the canonical bytes of what the event
+//! reads: the grains' positions and radii, the gap (d3: and S_c; formation: and whether the pair
+//! is a contact of this step), and the whole `before` section (films, structures).
 //!
 //! Frames are checksummed, so a torn or truncated tail (a crash mid-write) is detected and
 //! reading stops at the last complete record with a warning. Encoding goes into a reused
@@ -531,7 +532,9 @@ mod tests {
         assert!(r.before[0].pressure.is_nan());
         assert_eq!(r.links, vec![(4, 0)]);
         let one = log.payloads[0].end + CHECK_LEN;
-        for cut in one..file.len() {
+        let whole = parse(file[..one].to_vec(), "one").unwrap();
+        assert!(whole.records.len() == 1 && whole.truncation.is_none());
+        for cut in one + 1..file.len() {
             let log = parse(file[..cut].to_vec(), "cut").unwrap();
             assert_eq!(log.records.len(), 1, "cut at {cut}");
             let t = log.truncation.expect("a warning");

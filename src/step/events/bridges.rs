@@ -303,7 +303,8 @@ fn stages(
         let g = gap(world, i, j);
         if log.enabled {
             let e = (Criterion::Formation, order, i, j, key);
-            ev.before(log, liq, &s.adj, e, None, seeded, &[g]);
+            let contact = world.contacts.keys.binary_search(&key).is_ok() as u8 as f64;
+            ev.before(log, liq, &s.adj, e, None, seeded, &[g, contact]);
         }
         let v = if seeded {
             for m in s.adj.alive_bridges(i).chain(s.adj.alive_bridges(j)) {
