@@ -203,3 +203,57 @@ fn wetting_reaches_the_target_liquid_content_exactly() {
     advance(&mut w, &p, &mut ws, 50);
     assert!(ws.stats.bridges.unwrap().volume_error.abs() < 1e-12);
 }
+
+/// The run reports criterion i1 as it goes: every series row of a wet run carries the number of
+/// touching bridge pairs on one grain, equal to a direct count on the state, and the summary
+/// gives the largest count and the first step with pairs. Three touching grains in a triangle
+/// with films of 0.08 R³ form three bridges of 0.08 R³ whose caps (≈ 32° half-angle each)
+/// overlap on every grain (60° apart): 3 pairs from the step the bridges form.
+#[test]
+fn i1_pairs_are_reported_during_the_run() {
+    let dir = temp_dir("i1-series");
+    let h = 3f64.sqrt();
+    let toml = format!(
+        "name = \"i1\"\ndt = 0.01\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 5 }}\n[liquid]\nfilm_volume = 0.08\nwall_exclusion_radii = 0.0\n[output]\nseries_every = 1\n",
+        grains(&[
+            (0.0, 0.0, 0.0, false, 0.0),
+            (2.0, 0.0, 0.0, false, 0.0),
+            (1.0, h, 0.0, false, 0.0)
+        ])
+    );
+    let sc = wetgran::scenario::Scenario::parse(&toml, "i1").unwrap();
+    let mut r = wetgran::run::Runner::new(sc, &dir).unwrap();
+    r.run(&Default::default()).unwrap();
+    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "i1_pairs").unwrap();
+    let cells: Vec<String> = lines
+        .map(|l| l.split(',').nth(col).unwrap().to_string())
+        .collect();
+    // Only the step-0 row, written before the liquid is put in, may be empty.
+    assert!(cells[1..].iter().all(|c| !c.is_empty()), "{cells:?}");
+    let counts: Vec<u64> = cells.iter().filter_map(|c| c.parse().ok()).collect();
+    assert_eq!(r.world.liquid.as_ref().unwrap().bridges.len(), 3);
+    let direct =
+        wetgran::step::events::bridges::i1_pairs(&r.world, r.params.liquid.as_ref().unwrap())
+            .unwrap()
+            .unwrap();
+    assert_eq!(direct, 3);
+    assert_eq!(*counts.last().unwrap(), 3, "{counts:?}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["i1"]["pairs_max"], 3);
+    assert_eq!(summary["i1"]["rows"], counts.len() as u64);
+    assert_eq!(summary["i1"]["first_step_with_pairs"], 1);
+    // Smaller bridges (0.01 R³, caps ≈ 19°) on the same triangle do not touch.
+    let small = toml.replace("film_volume = 0.08", "film_volume = 0.01");
+    let sc = wetgran::scenario::Scenario::parse(&small, "i1").unwrap();
+    let mut r = wetgran::run::Runner::new(sc, &dir.join("small")).unwrap();
+    r.run(&Default::default()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("small/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["i1"]["pairs_max"], 0);
+    assert!(summary["i1"]["first_step_with_pairs"].is_null());
+}

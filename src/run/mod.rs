@@ -281,6 +281,20 @@ impl Runner {
         );
         let b = s.bridges.unwrap_or_default();
         let _ = write!(row, ",{},{}", b.bridges, b.volume_error);
+        // Criterion i1 as the pendular model's validity check, as the run goes (empty when dry
+        // or when the exact table has no filling angles for the contact angle).
+        let i1 = self
+            .params
+            .liquid
+            .as_ref()
+            .and_then(|l| crate::step::events::bridges::i1_pairs(&self.world, l))
+            .and_then(|r| r.ok());
+        match i1 {
+            Some(n) => {
+                let _ = write!(row, ",{n}");
+            }
+            None => row.push(','),
+        }
         for (w, st) in o.wall_stress.iter().enumerate() {
             let _ = write!(row, ",{},{}", self.world.walls[w].offset, st);
         }
@@ -436,6 +450,7 @@ impl Runner {
             "phases": self.phase_log.iter().map(|(n, s, e)| serde_json::json!({"name": n, "start_step": s, "end_step": e})).collect::<Vec<_>>(),
             "walls": self.wall_names,
             "triaxial": self.triaxial_summary(),
+            "i1": self.i1_summary(),
         });
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("json");
@@ -445,6 +460,33 @@ impl Runner {
 }
 
 impl Runner {
+    /// Criterion i1 over the rows of `series.csv` (null when dry): the largest number of
+    /// touching bridge pairs on one grain and the first step at which any appeared — the run's
+    /// statement of where the pendular model stopped holding.
+    fn i1_summary(&self) -> Option<serde_json::Value> {
+        self.params.liquid.as_ref()?;
+        let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let col = header.iter().position(|h| *h == "i1_pairs")?;
+        let (mut max, mut first, mut rows) = (0u64, None, 0u64);
+        for l in lines {
+            let f: Vec<&str> = l.split(',').collect();
+            let (Some(step), Some(n)) = (
+                f.first().and_then(|x| x.parse::<u64>().ok()),
+                f.get(col).and_then(|x| x.parse::<u64>().ok()),
+            ) else {
+                continue;
+            };
+            rows += 1;
+            max = max.max(n);
+            if n > 0 && first.is_none() {
+                first = Some(step);
+            }
+        }
+        Some(serde_json::json!({"rows": rows, "pairs_max": max, "first_step_with_pairs": first}))
+    }
+
     /// q_max from the rows of `series.csv` (so a resumed run reports the same as an
     /// uninterrupted one): rows of the shear phase with ε_A in the window. Its standard error
     /// comes from 10 consecutive block means, since neighbouring rows are correlated.
@@ -542,7 +584,7 @@ fn open_event_log(path: &Path, step: u64) -> Result<std::fs::File, RunError> {
 
 fn series_header(walls: &[String]) -> String {
     let mut h = String::from(
-        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers,bridges,liquid_volume_error",
+        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers,bridges,liquid_volume_error,i1_pairs",
     );
     for w in walls {
         let _ = write!(h, ",{w}_pos,{w}_stress");

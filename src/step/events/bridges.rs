@@ -389,12 +389,10 @@ pub fn i1_pairs(world: &World, l: &LiquidSpec) -> Option<Result<u32, BridgeError
         };
         let r1 = p.radius[big];
         let s = gap(world, i, j).max(0.0) / r1;
-        let tb = match table.lookup(
-            s,
-            b.volume / (r1 * r1 * r1),
-            p.radius[small] / r1,
-            BeyondFold::HoldFoldValues,
-        ) {
+        // A bridge smaller than the table's smallest volume gets that volume's caps (an upper
+        // bound, a few degrees: such seeds cannot decide i1 either way).
+        let v = (b.volume / (r1 * r1 * r1)).max(table.grid().v_min);
+        let tb = match table.lookup(s, v, p.radius[small] / r1, BeyondFold::HoldFoldValues) {
             Ok(Some(tb)) => tb,
             Ok(None) => continue,
             Err(e) => return Some(Err(e)),
