@@ -5,6 +5,12 @@
 //! to the clearance so grains never overlap (seeded ChaCha8). Ids are shuffled (worst case for
 //! memory locality: canonical cell numbering follows the ids) and, for 5 000, also left in
 //! generation (lattice) order.
+//!
+//! One case, run once (for `valgrind --tool=callgrind` instruction counts): pass `build5k`,
+//! `build100k` or `refresh5k` as an argument, e.g.
+//! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
+//! `build*` time one build; `refresh5k` builds (outside the measurement when callgrind is run with
+//! `--toggle-collect=*refresh*`) and refreshes once.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -58,7 +64,47 @@ fn stats(mut t: Vec<f64>) -> (f64, f64, f64) {
     (t[0], t[t.len() / 2], t[t.len() - 1])
 }
 
+/// A single case, run once (see the module docs).
+fn single(case: &str) {
+    match case {
+        "build5k" | "build100k" => {
+            let n = if case == "build5k" { 5_000 } else { 100_000 };
+            let pts = packing(n, 0.55, 42, true);
+            let t = Triangulation::build(&pts).expect("packing triangulates");
+            println!("{case}: {} cells", t.num_cells());
+        }
+        "refresh5k" => {
+            let (mut net, moved, radius) = refresh_setup();
+            let report = net.refresh(&moved, &radius).expect("valid input");
+            println!("{case}: {report:?}");
+        }
+        _ => panic!("unknown case {case:?}: build5k, build100k or refresh5k"),
+    }
+}
+
+/// The 5 000-grain network and a slightly moved copy of its positions (as between two steps).
+fn refresh_setup() -> (PoreNetwork, Vec<[f64; 3]>, Vec<f64>) {
+    let pts = packing(5_000, 0.55, 42, true);
+    let radius = vec![1.0; pts.len()];
+    let tri = Triangulation::build(&pts).expect("packing triangulates");
+    let net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let moved: Vec<[f64; 3]> = pts
+        .iter()
+        .map(|p| {
+            let mut d = || (2.0 * unif(&mut rng) - 1.0) * 1e-3;
+            [p[0] + d(), p[1] + d(), p[2] + d()]
+        })
+        .collect();
+    (net, moved, radius)
+}
+
 fn main() {
+    // `cargo bench` passes `--bench`; any other argument names a single case.
+    if let Some(case) = std::env::args().skip(1).find(|a| !a.starts_with('-')) {
+        single(&case);
+        return;
+    }
     for &(n, reps, shuffle) in &[
         (5_000usize, 30usize, true),
         (5_000, 30, false),
@@ -85,18 +131,7 @@ fn main() {
     }
 
     let pts = packing(5_000, 0.55, 42, true);
-    let radius = vec![1.0; pts.len()];
-    let tri = Triangulation::build(&pts).expect("packing triangulates");
-    let mut net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    // Small moves, as between two time steps.
-    let moved: Vec<[f64; 3]> = pts
-        .iter()
-        .map(|p| {
-            let mut d = || (2.0 * unif(&mut rng) - 1.0) * 1e-3;
-            [p[0] + d(), p[1] + d(), p[2] + d()]
-        })
-        .collect();
+    let (mut net, moved, radius) = refresh_setup();
     let mut times = Vec::new();
     for r in 0..200 {
         let p = if r % 2 == 0 { &moved } else { &pts };
