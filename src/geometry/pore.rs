@@ -493,6 +493,9 @@ fn refresh_faces<P: Point3>(
     poke
 }
 
+/// Cell pass: the pieces of [`formulas::cell_hot_with`] (same operations, same bits), ordered so
+/// that the circumsphere is stored before the `atan2` call; the rare exact tests (near-flat sign,
+/// poke-through distance) re-read the positions out of line.
 #[inline(never)]
 fn refresh_cells<P: Point3>(
     t: &Triangulation,
@@ -503,40 +506,50 @@ fn refresh_cells<P: Point3>(
     c: &mut CellArrays,
     rep: &mut RefreshReport,
 ) {
-    let topo = t
-        .cells
-        .iter()
-        .zip(t.cell_edges.iter().zip(t.cell_faces.iter()));
-    let out = c
-        .volume
-        .iter_mut()
-        .zip(c.grain_volume.iter_mut().zip(c.pore_volume.iter_mut()))
-        .zip(
-            c.circumcentre
-                .iter_mut()
-                .zip(c.circumradius.iter_mut())
-                .zip(c.pore_radius.iter_mut().zip(c.flags.iter_mut())),
-        );
-    for ((w, (ce, cf)), ((vol, (gv, pv)), ((cc, cr), (pr, fl)))) in topo.zip(out) {
-        let p = w.map(|v| pos[v as usize].vec3());
+    let nc = t.cells.len();
+    let (cells, cell_edges, cell_faces) =
+        (&t.cells[..nc], &t.cell_edges[..nc], &t.cell_faces[..nc]);
+    let (volume, grain_volume) = (&mut c.volume[..nc], &mut c.grain_volume[..nc]);
+    let (pore_volume, flags_out) = (&mut c.pore_volume[..nc], &mut c.flags[..nc]);
+    let (centre, circumradius) = (&mut c.circumcentre[..nc], &mut c.circumradius[..nc]);
+    let pore_radius = &mut c.pore_radius[..nc];
+    let gather = |w: [u32; 4]| w.map(|v| pos[v as usize].vec3());
+    for i in 0..nc {
+        let w = cells[i];
+        let p = gather(w);
+        let (cc, det) = formulas::circumcentre(p[0], p[1], p[2], p[3]);
+        // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
+        let v6 = -det;
+        let cr = (cc - p[0]).norm();
+        centre[i] = [cc.x, cc.y, cc.z];
+        circumradius[i] = cr;
         let r = w.map(|v| radius[v as usize]);
-        let l = ce.map(|ei| e.length[ei as usize]);
-        let face2 = cf.map(|fi| {
+        pore_radius[i] = cr - formulas::max_radius(r);
+        let l = cell_edges[i].map(|ei| e.length[ei as usize]);
+        let lmax = formulas::max_length(l);
+        let n = v6.abs();
+        let equal = r[0] == r[1] && r[1] == r[2] && r[2] == r[3];
+        let mut fl =
+            formulas::inverted_flag(v6, lmax, || gather(w)) | formulas::overlap_flag(l, r, equal);
+        let g = formulas::sector_volume(l, n, r, lmax, equal);
+        let (vol, pv, clamped) = formulas::cell_volumes(n, g);
+        fl |= clamped;
+        let face2 = cell_faces[i].map(|fi| {
             let a2 = 2.0 * f.area[fi as usize];
             a2 * a2
         });
-        let h = formulas::cell_hot_with(p, r, l, face2);
-        *vol = h.volume;
-        *gv = h.grain_volume;
-        *pv = h.pore_volume;
-        *cc = [h.circumcentre.x, h.circumcentre.y, h.circumcentre.z];
-        *cr = h.circumradius;
-        *pr = h.pore_radius;
-        *fl = h.flags;
-        rep.inverted_cells += u32::from(h.flags & CELL_INVERTED != 0);
-        rep.poke_through_cells += u32::from(h.flags & CELL_POKE_THROUGH != 0);
-        rep.clamped_cells += u32::from(h.flags & CELL_CLAMPED != 0);
-        rep.overlap_cells += u32::from(h.flags & CELL_OVERLAP != 0);
+        let mask = formulas::poke_candidates(n, r, face2);
+        if mask != 0 && formulas::poke_exact(gather(w), r, mask) {
+            fl |= CELL_POKE_THROUGH;
+        }
+        volume[i] = vol;
+        grain_volume[i] = g;
+        pore_volume[i] = pv;
+        flags_out[i] = fl;
+        rep.inverted_cells += u32::from(fl & CELL_INVERTED != 0);
+        rep.poke_through_cells += u32::from(fl & CELL_POKE_THROUGH != 0);
+        rep.clamped_cells += u32::from(fl & CELL_CLAMPED != 0);
+        rep.overlap_cells += u32::from(fl & CELL_OVERLAP != 0);
     }
 }
 
@@ -576,6 +589,9 @@ fn count_non_delaunay<P: Point3>(
 }
 
 /// Exact local Delaunay test of cell `c` against vertex `far`, sign-corrected for orientation.
+/// Rare (near ties and badly shaped cells), so kept out of the float-filter loop.
+#[cold]
+#[inline(never)]
 fn exact_violation<P: Point3>(t: &Triangulation, pos: &[P], c: usize, far: u32) -> bool {
     let q = |i: u32| {
         let v = pos[i as usize].vec3();

@@ -146,28 +146,72 @@ pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
 /// [`cell_hot`] with the edge lengths `l` (in `LOCAL_EDGES` order) and `face2[k]` = (2 × area of
 /// the face opposite slot k)² supplied by the caller, who computes each edge and face once per
 /// refresh instead of once per incident cell.
+///
+/// Built from the same pieces as the refresh loop (`PoreNetwork::refresh`), which calls them in
+/// another order (results first stored, then the one `atan2`, so that little is live across the
+/// call) but with the same operations, hence the same bits.
 #[inline]
 pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) -> CellHot {
     let (cc, det) = circumcentre(p[0], p[1], p[2], p[3]);
     // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
     let v6 = -det;
-    let mut flags = 0u8;
-    let mut inverted = v6 <= 0.0;
-    // Compare-and-select max: the same value as `f64::max` here (lengths are never -0.0, and a
-    // NaN length is skipped by both), without its NaN bookkeeping.
-    let lmax = l.iter().fold(0.0f64, |m, &x| if x > m { x } else { m });
-    // Near-flat: let the exact predicate decide the sign (the float det may round either way).
-    if v6.abs() <= 1e-12 * lmax * lmax * lmax {
-        inverted = orient_exact(p) <= 0.0;
-    }
-    if inverted {
-        flags |= CELL_INVERTED;
-    }
+    let lmax = max_length(l);
     let n = v6.abs();
-    let l2 = l.map(|x| x * x);
-    // Edge index of the pair (i, j), i < j, in LOCAL_EDGES order.
-    const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
     let equal = r[0] == r[1] && r[1] == r[2] && r[2] == r[3];
+    let mut flags = inverted_flag(v6, lmax, || p) | overlap_flag(l, r, equal);
+    let grain_volume = sector_volume(l, n, r, lmax, equal);
+    let (volume, pore_volume, clamped) = cell_volumes(n, grain_volume);
+    flags |= clamped;
+    let mask = poke_candidates(n, r, face2);
+    if mask != 0 && poke_exact(p, r, mask) {
+        flags |= CELL_POKE_THROUGH;
+    }
+    // The circumcentre is equidistant from the four centres, so the clearance there is
+    // R_circ − max R_v.
+    let circumradius = (cc - p[0]).norm();
+    CellHot {
+        volume,
+        grain_volume,
+        pore_volume,
+        circumcentre: cc,
+        circumradius,
+        pore_radius: circumradius - max_radius(r),
+        flags,
+    }
+}
+
+/// Longest of the six edges. Compare-and-select max: the same value as `f64::max` here
+/// (lengths are never -0.0, and a NaN length is skipped by both), without its NaN bookkeeping.
+#[inline(always)]
+pub(crate) fn max_length(l: [f64; 6]) -> f64 {
+    l.iter().fold(0.0f64, |m, &x| if x > m { x } else { m })
+}
+
+#[inline(always)]
+pub(crate) fn max_radius(r: [f64; 4]) -> f64 {
+    r[0].max(r[1]).max(r[2]).max(r[3])
+}
+
+/// `CELL_INVERTED` when 6V ≤ 0; near-flat cells go to the exact predicate (the float det may
+/// round either way), which needs the positions `p()` (read only then).
+#[inline(always)]
+pub(crate) fn inverted_flag(v6: f64, lmax: f64, p: impl FnOnce() -> [Vec3; 4]) -> u8 {
+    let inverted = if v6.abs() <= 1e-12 * lmax * lmax * lmax {
+        orient_exact(p()) <= 0.0
+    } else {
+        v6 <= 0.0
+    };
+    if inverted {
+        CELL_INVERTED
+    } else {
+        0
+    }
+}
+
+/// `CELL_OVERLAP` when two grains overlap by more than the tolerance.
+#[inline(always)]
+pub(crate) fn overlap_flag(l: [f64; 6], r: [f64; 4], equal: bool) -> u8 {
+    let mut flags = 0;
     if equal {
         // Every pair has the same threshold, computed by the same expression.
         let touch = (r[0] + r[0]) * (1.0 - OVERLAP_TOLERANCE);
@@ -181,8 +225,27 @@ pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) ->
             }
         }
     }
-    // Van Oosterom–Strackee per vertex: tan(Ω/2) = N / D with N = |6V| for every vertex and
-    // D = |x||y||z| + (x·y)|z| + (x·z)|y| + (y·z)|x|, dot products from the law of cosines.
+    flags
+}
+
+/// Σ_v Ω_v R_v³/3 from the edge lengths `l`, N = |6V| and the longest edge.
+#[inline(always)]
+pub(crate) fn sector_volume(l: [f64; 6], n: f64, r: [f64; 4], lmax: f64, equal: bool) -> f64 {
+    if equal {
+        let (re, im) = solid_angle_product(l, n, lmax);
+        equal_sector_volume(re, im, r[0])
+    } else {
+        unequal_sector_volume(l, n, r)
+    }
+}
+
+/// Van Oosterom–Strackee per vertex: tan(Ω/2) = N / D with N = |6V| for every vertex and
+/// D = |x||y||z| + (x·y)|z| + (x·z)|y| + (y·z)|x|, dot products from the law of cosines.
+#[inline(always)]
+fn vos_denominators(l: [f64; 6]) -> [f64; 4] {
+    let l2 = l.map(|x| x * x);
+    // Edge index of the pair (i, j), i < j, in LOCAL_EDGES order.
+    const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
     let mut dv = [0.0f64; 4];
     for (v, d) in dv.iter_mut().enumerate() {
         let o = OPP[v];
@@ -192,67 +255,90 @@ pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) ->
         let yz = 0.5 * (l2[ey] + l2[ez] - l2[EI[o[1]][o[2]]]);
         *d = l[ex] * l[ey] * l[ez] + xy * l[ez] + xz * l[ey] + yz * l[ex];
     }
-    let grain_volume = if equal {
-        // Σ Ω_v / 2 = arg Π_v (D_v + iN), in [0, π) because the solid angles of a tet sum to
-        // less than 2π: one atan2 instead of four. Every factor is scaled by 1/lmax³ (a positive
-        // scale does not change the argument) to keep the product of four cubes in range.
-        let s = if lmax > 0.0 {
-            1.0 / (lmax * lmax * lmax)
-        } else {
-            1.0
-        };
-        let (mut re, mut im) = (1.0f64, 0.0f64);
-        let fi = n * s;
-        for &d in &dv {
-            let fr = d * s;
-            let nr = re * fr - im * fi;
-            let ni = re * fi + im * fr;
-            re = nr;
-            im = ni;
-        }
-        let omega_sum = 2.0 * math::atan2(im, re);
-        omega_sum * r[0] * r[0] * r[0] / 3.0
+    dv
+}
+
+/// Π_v (D_v + iN) as (re, im): Σ Ω_v / 2 is its argument, in [0, π) because the solid angles of
+/// a tet sum to less than 2π, so one atan2 gives all four angles. Every factor is scaled by
+/// 1/lmax³ (a positive scale does not change the argument) to keep the product of four cubes in
+/// range.
+#[inline(always)]
+pub(crate) fn solid_angle_product(l: [f64; 6], n: f64, lmax: f64) -> (f64, f64) {
+    let dv = vos_denominators(l);
+    let s = if lmax > 0.0 {
+        1.0 / (lmax * lmax * lmax)
     } else {
-        let mut g = 0.0;
-        for v in 0..4 {
-            let omega = 2.0 * math::atan2(n, dv[v]);
-            g += omega * r[v] * r[v] * r[v] / 3.0;
-        }
-        g
+        1.0
     };
+    let (mut re, mut im) = (1.0f64, 0.0f64);
+    let fi = n * s;
+    for &d in &dv {
+        let fr = d * s;
+        let nr = re * fr - im * fi;
+        let ni = re * fi + im * fr;
+        re = nr;
+        im = ni;
+    }
+    (re, im)
+}
+
+/// Grain volume of an equal-radii cell from [`solid_angle_product`].
+#[inline(always)]
+pub(crate) fn equal_sector_volume(re: f64, im: f64, r: f64) -> f64 {
+    let omega_sum = 2.0 * math::atan2(im, re);
+    omega_sum * r * r * r / 3.0
+}
+
+/// Grain volume with one solid angle per vertex (unequal radii).
+#[inline(never)]
+pub(crate) fn unequal_sector_volume(l: [f64; 6], n: f64, r: [f64; 4]) -> f64 {
+    let dv = vos_denominators(l);
+    let mut g = 0.0;
+    for v in 0..4 {
+        let omega = 2.0 * math::atan2(n, dv[v]);
+        g += omega * r[v] * r[v] * r[v] / 3.0;
+    }
+    g
+}
+
+/// (|V_tet|, max(V_tet − grain, 0), `CELL_CLAMPED` if it was negative) from N = |6V|.
+#[inline(always)]
+pub(crate) fn cell_volumes(n: f64, grain_volume: f64) -> (f64, f64, u8) {
     let volume = n / 6.0;
     let raw = volume - grain_volume;
-    let pore_volume = if raw < 0.0 {
-        flags |= CELL_CLAMPED;
-        0.0
+    if raw < 0.0 {
+        (volume, 0.0, CELL_CLAMPED)
     } else {
-        raw
-    };
-    // Poke-through: the distance from vertex v to the opposite triangle is at least the height
-    // h_v = 6V / (2 A_opp); only when h_v < R_v is the exact triangle distance needed.
-    for v in 0..4 {
-        let o = OPP[v];
-        if n * n < r[v] * r[v] * face2[v]
-            && point_triangle_distance(p[v], p[o[0]], p[o[1]], p[o[2]]) < r[v]
-        {
-            flags |= CELL_POKE_THROUGH;
-        }
-    }
-    // The circumcentre is equidistant from the four centres, so the clearance there is
-    // R_circ − max R_v.
-    let circumradius = (cc - p[0]).norm();
-    let rmax = r[0].max(r[1]).max(r[2]).max(r[3]);
-    CellHot {
-        volume,
-        grain_volume,
-        pore_volume,
-        circumcentre: cc,
-        circumradius,
-        pore_radius: circumradius - rmax,
-        flags,
+        (volume, raw, 0)
     }
 }
 
+/// Poke-through candidates, a bit per vertex: the distance from vertex v to the opposite triangle
+/// is at least the height h_v = 6V / (2 A_opp); only when h_v < R_v is the exact triangle
+/// distance ([`poke_exact`]) needed.
+#[inline(always)]
+pub(crate) fn poke_candidates(n: f64, r: [f64; 4], face2: [f64; 4]) -> u8 {
+    let mut mask = 0;
+    for v in 0..4 {
+        if n * n < r[v] * r[v] * face2[v] {
+            mask |= 1 << v;
+        }
+    }
+    mask
+}
+
+/// Whether a candidate vertex (bit of `mask`) reaches through its opposite triangle.
+#[cold]
+#[inline(never)]
+pub(crate) fn poke_exact(p: [Vec3; 4], r: [f64; 4], mask: u8) -> bool {
+    (0..4).any(|v| {
+        let o = OPP[v];
+        mask & (1 << v) != 0 && point_triangle_distance(p[v], p[o[0]], p[o[1]], p[o[2]]) < r[v]
+    })
+}
+
+#[cold]
+#[inline(never)]
 fn orient_exact(p: [Vec3; 4]) -> f64 {
     let c = |v: Vec3| robust::Coord3D {
         x: v.x,
@@ -262,27 +348,68 @@ fn orient_exact(p: [Vec3; 4]) -> f64 {
     robust::orient3d(c(p[0]), c(p[1]), c(p[2]), c(p[3]))
 }
 
-/// Hot face geometry for the throat triangle `p` with grain radii `r`.
-#[inline]
+/// Hot face geometry for the throat triangle `p` with grain radii `r`: the equal-radii case
+/// inline (no call but in rare poke-through candidates), the general one out of line.
+#[inline(always)]
 pub fn face_hot(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
-    let u = p[1] - p[0];
-    let v = p[2] - p[0];
-    let w = p[2] - p[1];
-    let n = u.cross(&v);
-    let n2 = n.norm_squared();
-    let nn = n2.sqrt();
-    let area = 0.5 * nn;
-    let (lu2, lv2, lw2) = (u.norm_squared(), v.norm_squared(), w.norm_squared());
-    let mut flags = 0u8;
-    let sectors = if r[0] == r[1] && r[1] == r[2] {
+    if r[0] == r[1] && r[1] == r[2] {
+        let b = FaceBase::new(p);
         // The angles of a triangle sum to π.
-        0.5 * PI * r[0] * r[0]
+        let sectors = 0.5 * PI * r[0] * r[0];
+        let rcc = (b.lu2 * b.lv2 * b.lw2).sqrt() / (2.0 * b.nn);
+        face_finish(p, r, &b, sectors, rcc - r[0])
     } else {
-        let a0 = math::atan2(nn, u.dot(&v));
-        let a1 = math::atan2(nn, -u.dot(&w));
-        let a2 = PI - a0 - a1;
-        0.5 * (a0 * r[0] * r[0] + a1 * r[1] * r[1] + a2.max(0.0) * r[2] * r[2])
-    };
+        face_hot_unequal(p, r)
+    }
+}
+
+#[inline(never)]
+fn face_hot_unequal(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
+    let b = FaceBase::new(p);
+    let a0 = math::atan2(b.nn, b.u.dot(&b.v));
+    let a1 = math::atan2(b.nn, -b.u.dot(&b.w));
+    let a2 = PI - a0 - a1;
+    let sectors = 0.5 * (a0 * r[0] * r[0] + a1 * r[1] * r[1] + a2.max(0.0) * r[2] * r[2]);
+    face_finish(p, r, &b, sectors, apollonius_inner(p, r))
+}
+
+/// Side vectors, normal and squared lengths of a throat triangle.
+struct FaceBase {
+    u: Vec3,
+    v: Vec3,
+    w: Vec3,
+    n2: f64,
+    nn: f64,
+    lu2: f64,
+    lv2: f64,
+    lw2: f64,
+}
+
+impl FaceBase {
+    #[inline(always)]
+    fn new(p: [Vec3; 3]) -> Self {
+        let u = p[1] - p[0];
+        let v = p[2] - p[0];
+        let w = p[2] - p[1];
+        let n2 = u.cross(&v).norm_squared();
+        FaceBase {
+            u,
+            v,
+            w,
+            n2,
+            nn: n2.sqrt(),
+            lu2: u.norm_squared(),
+            lv2: v.norm_squared(),
+            lw2: w.norm_squared(),
+        }
+    }
+}
+
+/// Area, clamped void area and poke-through flag, given the grain sectors and throat radius.
+#[inline(always)]
+fn face_finish(p: [Vec3; 3], r: [f64; 3], b: &FaceBase, sectors: f64, throat: f64) -> FaceHot {
+    let area = 0.5 * b.nn;
+    let mut flags = 0u8;
     let raw = area - sectors;
     let void_area = if raw < 0.0 {
         flags |= FACE_CLAMPED;
@@ -291,24 +418,33 @@ pub fn face_hot(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
         raw
     };
     // Circle of vertex i crosses the opposite side: height |n|/l_opp below R_i, then exact.
-    let opp = [(lw2, 1usize, 2usize), (lv2, 0, 2), (lu2, 0, 1)];
-    for (i, &(l2, a, b)) in opp.iter().enumerate() {
-        if n2 < r[i] * r[i] * l2 && point_segment_distance(p[i], p[a], p[b]) < r[i] {
-            flags |= FACE_POKE_THROUGH;
+    let l2 = [b.lw2, b.lv2, b.lu2];
+    let mut mask = 0u8;
+    for i in 0..3 {
+        if b.n2 < r[i] * r[i] * l2[i] {
+            mask |= 1 << i;
         }
     }
-    let throat_radius = if r[0] == r[1] && r[1] == r[2] {
-        let rcc = (lu2 * lv2 * lw2).sqrt() / (2.0 * nn);
-        rcc - r[0]
-    } else {
-        apollonius_inner(p, r)
-    };
+    if mask != 0 && face_poke_exact(p, r, mask) {
+        flags |= FACE_POKE_THROUGH;
+    }
     FaceHot {
         area,
         void_area,
-        throat_radius,
+        throat_radius: throat,
         flags,
     }
+}
+
+/// Whether a candidate vertex (bit of `mask`) has its circle crossing the opposite side.
+#[cold]
+#[inline(never)]
+fn face_poke_exact(p: [Vec3; 3], r: [f64; 3], mask: u8) -> bool {
+    const OPP3: [(usize, usize); 3] = [(1, 2), (0, 2), (0, 1)];
+    (0..3).any(|i| {
+        let (a, b) = OPP3[i];
+        mask & (1 << i) != 0 && point_segment_distance(p[i], p[a], p[b]) < r[i]
+    })
 }
 
 /// Radius of the circle in the plane of `p` externally tangent to the three circles (p_i, r_i):
