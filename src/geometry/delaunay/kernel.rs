@@ -99,6 +99,40 @@ pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: 
     insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
 }
 
+/// Shewchuk's first-stage relative error bound of `orient3d`, (7 + 56ε)ε.
+const O3DERRBOUND_A: f64 = (7.0 + 56.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+
+/// `robust::orient3d(a, b, c, d)`, the same value: its first stage (same operations, same order,
+/// same error bound) inlined, and the library call only when that stage cannot certify the sign.
+/// The walk and the hull tests call it about twenty times per insertion.
+#[inline(always)]
+pub fn orient3d_inline(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    let adx = a[0] - d[0];
+    let bdx = b[0] - d[0];
+    let cdx = c[0] - d[0];
+    let ady = a[1] - d[1];
+    let bdy = b[1] - d[1];
+    let cdy = c[1] - d[1];
+    let adz = a[2] - d[2];
+    let bdz = b[2] - d[2];
+    let cdz = c[2] - d[2];
+    let bdxcdy = bdx * cdy;
+    let cdxbdy = cdx * bdy;
+    let cdxady = cdx * ady;
+    let adxcdy = adx * cdy;
+    let adxbdy = adx * bdy;
+    let bdxady = bdx * ady;
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let errbound = O3DERRBOUND_A * permanent;
+    if det > errbound || -det > errbound {
+        return det;
+    }
+    orient3d(c3(a), c3(b), c3(c), c3(d))
+}
+
 pub struct Kernel<'a> {
     pts: &'a [[f64; 3]],
     /// Tet pool: vertices and neighbours side by side, since nearly every access needs both.
@@ -116,10 +150,26 @@ pub struct Kernel<'a> {
     /// Open-addressing table pairing the new tets across their faces through q, keyed by the
     /// edge those faces share with the cavity boundary. Only looked up, never iterated, so the
     /// hash does not influence any result.
-    table: Vec<(u64, u32, u8)>,
-    used: Vec<u32>,
-    new_tets: Vec<u32>,
+    /// An entry is live only while its stamp equals the current insertion's epoch, so the table
+    /// never needs clearing.
+    table: Vec<Link>,
 }
+
+/// Entry of the link table: edge key, the new tet and its slot opposite the face, the epoch.
+#[derive(Clone, Copy)]
+struct Link {
+    key: u64,
+    tet: u32,
+    stamp: u32,
+    slot: u8,
+}
+
+const NO_LINK: Link = Link {
+    key: 0,
+    tet: 0,
+    stamp: 0,
+    slot: 0,
+};
 
 /// `OTHER_TWO[j][k]`: the two slots other than j and k (j ≠ k).
 const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
@@ -153,9 +203,6 @@ const fn new_faces() -> [[(u8, u8, u8); 3]; 4] {
     t
 }
 
-/// Empty slot of the link table (a real key has a < b, so it never equals this).
-const EMPTY: u64 = u64::MAX;
-
 impl<'a> Kernel<'a> {
     /// Starts from the tetrahedron `first` (any orientation, non-coplanar) and its four infinite
     /// neighbours.
@@ -172,9 +219,7 @@ impl<'a> Kernel<'a> {
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            table: vec![(EMPTY, 0, 0); 256],
-            used: Vec::new(),
-            new_tets: Vec::new(),
+            table: vec![NO_LINK; 256],
         };
         if k.orient(first) < 0.0 {
             first.swap(2, 3);
@@ -223,7 +268,7 @@ impl<'a> Kernel<'a> {
             self.pt_or_q(t[3], q),
         ];
         c[k] = q;
-        orient3d(c3(c[0]), c3(c[1]), c3(c[2]), c3(c[3]))
+        orient3d_inline(c[0], c[1], c[2], c[3])
     }
 
     #[inline(always)]
@@ -264,8 +309,7 @@ impl<'a> Kernel<'a> {
     /// weights), so the result is a valid Delaunay triangulation without flat cells; lower
     /// index first reproduces TetGen's cell counts on lattices.
     #[inline(always)]
-    fn in_sphere_sos(&self, t: [u32; 4], qi: u32) -> bool {
-        let q = self.pts[qi as usize];
+    fn in_sphere_sos(&self, t: [u32; 4], qi: u32, q: [f64; 3]) -> bool {
         let pt = |i: u32| self.pts[i as usize];
         let s = insphere_filtered(pt(t[0]), pt(t[1]), pt(t[2]), pt(t[3]), q);
         if s != 0.0 {
@@ -295,11 +339,10 @@ impl<'a> Kernel<'a> {
     }
 
     #[inline(always)]
-    fn conflicts(&self, t: u32, qi: u32) -> bool {
-        let q = self.pts[qi as usize];
+    fn conflicts(&self, t: u32, qi: u32, q: [f64; 3]) -> bool {
         let v = self.t[t as usize].v;
         match Self::inf_slot(&v) {
-            None => self.in_sphere_sos(v, qi),
+            None => self.in_sphere_sos(v, qi, q),
             Some(s) => {
                 let o = self.orient_with(v, s, q);
                 if o > 0.0 {
@@ -308,7 +351,7 @@ impl<'a> Kernel<'a> {
                     false
                 } else {
                     let f = self.t[t as usize].nb[s];
-                    self.in_sphere_sos(self.t[f as usize].v, qi)
+                    self.in_sphere_sos(self.t[f as usize].v, qi, q)
                 }
             }
         }
@@ -347,7 +390,7 @@ impl<'a> Kernel<'a> {
             }
         }
         (0..self.t.len() as u32)
-            .find(|&t| self.t[t as usize].v[0] != DEAD && self.conflicts(t, qi))
+            .find(|&t| self.t[t as usize].v[0] != DEAD && self.conflicts(t, qi, q))
             .unwrap_or(self.hint)
     }
 
@@ -367,15 +410,18 @@ impl<'a> Kernel<'a> {
     /// Inserts point `pi` (not a duplicate of an inserted point).
     pub fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
         let t0 = self.locate(pi);
-        if !self.conflicts(t0, pi) {
+        let q = self.pts[pi as usize];
+        if !self.conflicts(t0, pi, q) {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: located tet {t0} is not in conflict"
             )));
         }
         self.epoch = self.epoch.wrapping_add(2);
         if self.epoch < 2 {
-            // Wrapped around: clear stale marks so old values cannot alias the new epoch.
+            // Wrapped around: clear stale marks and links so old values cannot alias the new
+            // epoch.
             self.mark.iter_mut().for_each(|m| *m = 0);
+            self.table.iter_mut().for_each(|l| *l = NO_LINK);
             self.epoch = 2;
         }
         let ein = self.epoch;
@@ -393,7 +439,7 @@ impl<'a> Kernel<'a> {
                 if m == ein {
                     continue;
                 }
-                if m != eout && self.conflicts(u, pi) {
+                if m != eout && self.conflicts(u, pi, q) {
                     self.mark[u as usize] = ein;
                     self.stack.push(u);
                 } else {
@@ -405,14 +451,16 @@ impl<'a> Kernel<'a> {
 
         // One new tet per boundary face: the cavity tet with the face's opposite vertex replaced
         // by q (same side of the face, so the orientation stays positive).
-        self.new_tets.clear();
         // Each boundary face contributes 3 edge keys, each shared by exactly 2 faces.
         let need = (3 * self.boundary.len()).next_power_of_two().max(256);
         if self.table.len() < need {
-            self.table = vec![(EMPTY, 0, 0); need];
+            self.table = vec![NO_LINK; need];
         }
         let mask = self.table.len() - 1;
         let mut paired = 0usize;
+        let mut links = 0usize;
+        // The next hint: the last new finite tet, else the last new tet.
+        let (mut last_finite, mut last_new) = (None, None);
         for bi in 0..self.boundary.len() {
             let (t, k) = self.boundary[bi];
             let k = k as usize;
@@ -429,7 +477,6 @@ impl<'a> Kernel<'a> {
                 self.t[outer as usize].nb[j] = nt;
             }
             for &(j, s0, s1) in &NEW_FACES[k] {
-                let j = j as usize;
                 // Face opposite slot j contains q and the two vertices at the other slots.
                 let e = [w[s0 as usize], w[s1 as usize]];
                 let (a, b) = if e[0] < e[1] {
@@ -440,30 +487,33 @@ impl<'a> Kernel<'a> {
                 let key = (u64::from(a) << 32) | u64::from(b);
                 let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
                 loop {
-                    let (kk, ot, oj) = self.table[h];
-                    if kk == EMPTY {
-                        self.table[h] = (key, nt, j as u8);
-                        self.used.push(h as u32);
+                    let l = self.table[h];
+                    if l.stamp != ein {
+                        self.table[h] = Link {
+                            key,
+                            tet: nt,
+                            stamp: ein,
+                            slot: j,
+                        };
+                        links += 1;
                         break;
                     }
-                    if kk == key && ot != DEAD {
-                        self.t[nt as usize].nb[j] = ot;
-                        self.t[ot as usize].nb[oj as usize] = nt;
+                    if l.key == key && l.tet != DEAD {
+                        self.t[nt as usize].nb[j as usize] = l.tet;
+                        self.t[l.tet as usize].nb[l.slot as usize] = nt;
                         // Keep the key (probe chains stay intact) but mark it consumed.
-                        self.table[h].1 = DEAD;
+                        self.table[h].tet = DEAD;
                         paired += 1;
                         break;
                     }
                     h = (h + 1) & mask;
                 }
             }
-            self.new_tets.push(nt);
+            if !w.contains(&INF) {
+                last_finite = Some(nt);
+            }
+            last_new = Some(nt);
         }
-        for &h in &self.used {
-            self.table[h as usize] = (EMPTY, 0, 0);
-        }
-        let links = self.used.len();
-        self.used.clear();
         if 2 * paired != 3 * self.boundary.len() || links != paired {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: cavity boundary is not closed"
@@ -474,14 +524,7 @@ impl<'a> Kernel<'a> {
             self.t[t as usize].v = [DEAD; 4];
             self.free.push(t);
         }
-        self.hint = self
-            .new_tets
-            .iter()
-            .rev()
-            .copied()
-            .find(|&t| !self.t[t as usize].v.contains(&INF))
-            .or(self.new_tets.last().copied())
-            .unwrap_or(self.hint);
+        self.hint = last_finite.or(last_new).unwrap_or(self.hint);
         Ok(())
     }
 

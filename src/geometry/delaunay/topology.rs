@@ -16,6 +16,22 @@ fn c3(p: [f64; 3]) -> Coord3D<f64> {
     }
 }
 
+/// Sorts `v` in place, applying the same swaps to `nb`, and returns whether an odd number of
+/// swaps was needed.
+fn sort4_parity_with(v: &mut [u32; 4], nb: &mut [u32; 4]) -> bool {
+    let mut odd = false;
+    for i in 1..4 {
+        let mut j = i;
+        while j > 0 && v[j - 1] > v[j] {
+            v.swap(j - 1, j);
+            nb.swap(j - 1, j);
+            odd = !odd;
+            j -= 1;
+        }
+    }
+    odd
+}
+
 /// Sorts `v` in place and returns whether an odd number of swaps was needed.
 fn sort4_parity(v: &mut [u32; 4]) -> bool {
     let mut odd = false;
@@ -82,27 +98,25 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     }
     let mut map = vec![NONE; k.t.len()];
     let mut cells = Vec::with_capacity(keyed.len());
+    // Kernel-numbered neighbours, permuted with the vertices (so no vertex search is needed to
+    // match them up), then remapped once `map` is complete; infinite tets map to NONE.
+    let mut cell_neighbors = Vec::with_capacity(keyed.len());
     for (c, &(_, t)) in keyed.iter().enumerate() {
         map[t as usize] = c as u32;
         let mut w = k.t[t as usize].v;
-        if sort4_parity(&mut w) {
+        let mut nb = k.t[t as usize].nb;
+        if sort4_parity_with(&mut w, &mut nb) {
             w.swap(2, 3);
+            nb.swap(2, 3);
         }
         cells.push(w);
+        cell_neighbors.push(nb);
     }
     let nc = cells.len();
 
     // 2. Neighbours, remapped; infinite and dead tets map to NONE.
-    let mut cell_neighbors = vec![[NONE; 4]; nc];
-    for (c, &(_, t)) in keyed.iter().enumerate() {
-        let kv = k.t[t as usize].v;
-        for j in 0..4 {
-            let i = kv
-                .iter()
-                .position(|&x| x == cells[c][j])
-                .ok_or_else(|| DelaunayError::Internal("cell vertex lost in renumbering".into()))?;
-            cell_neighbors[c][j] = map[k.t[t as usize].nb[i] as usize];
-        }
+    for nb in cell_neighbors.iter_mut() {
+        *nb = nb.map(|u| map[u as usize]);
     }
     drop(map);
     for c in 0..nc {
