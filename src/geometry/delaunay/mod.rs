@@ -189,25 +189,24 @@ impl Triangulation {
 }
 
 /// Sort-based duplicate detection: O(n log n), reports the two lowest indices of a coincident
-/// pair. `total_cmp` orders `-0.0` before `0.0`; they are the same point, so compare by `==`
-/// after sorting with a key that maps `-0.0` to `0.0`.
+/// pair. Points are sorted lexicographically by `f64::total_cmp` on each coordinate, with `-0.0`
+/// mapped to `0.0` (they are the same point), then by index. The order is computed on integer
+/// keys: `total_cmp` compares the bit patterns with the magnitude bits flipped for negative
+/// values, as signed integers.
 fn check_duplicates(pts: &[[f64; 3]]) -> Result<(), DelaunayError> {
-    let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
-    let key = |i: u32| {
-        let p = pts[i as usize];
-        [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]
+    let ord = |x: f64| {
+        let b = (x + 0.0).to_bits() as i64;
+        b ^ ((((b >> 63) as u64) >> 1) as i64)
     };
-    idx.sort_unstable_by(|&a, &b| {
-        let (pa, pb) = (key(a), key(b));
-        pa[0]
-            .total_cmp(&pb[0])
-            .then(pa[1].total_cmp(&pb[1]))
-            .then(pa[2].total_cmp(&pb[2]))
-            .then(a.cmp(&b))
-    });
-    for w in idx.windows(2) {
-        if key(w[0]) == key(w[1]) {
-            let (first, second) = (w[0].min(w[1]), w[0].max(w[1]));
+    let mut keyed: Vec<([i64; 3], u32)> = pts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.map(ord), i as u32))
+        .collect();
+    keyed.sort_unstable();
+    for w in keyed.windows(2) {
+        if w[0].0 == w[1].0 {
+            let (first, second) = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
             return Err(DelaunayError::Duplicate {
                 first,
                 second,

@@ -51,57 +51,47 @@ const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [
 
 pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation, DelaunayError> {
     let n = pts.len() as u32;
-    // 1. Canonical cells: sorted vertex tuple as key (packed into a u128 so the sort compares
-    //    integers); the stored tuple keeps the positive orientation.
-    //    Counting sort on the lowest vertex, then a short insertion sort per bucket (about six
-    //    cells share a lowest vertex): linear time instead of one large comparison sort.
-    let mut keyed: Vec<(u128, u32)> = k
-        .finite_tets()
-        .map(|t| {
-            let mut s = k.t[t as usize].v;
-            let _ = sort4_parity(&mut s);
-            let key = (u128::from(s[0]) << 96)
-                | (u128::from(s[1]) << 64)
-                | (u128::from(s[2]) << 32)
-                | u128::from(s[3]);
-            (key, t)
-        })
-        .collect();
-    {
-        let mut start = vec![0u32; n as usize + 1];
-        for &(key, _) in &keyed {
-            start[(key >> 96) as usize + 1] += 1;
-        }
-        for i in 0..n as usize {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut bucketed = vec![(0u128, 0u32); keyed.len()];
-        for &(key, t) in &keyed {
-            let slot = &mut fill[(key >> 96) as usize];
-            bucketed[*slot as usize] = (key, t);
-            *slot += 1;
-        }
-        for a in 0..n as usize {
-            let bucket = &mut bucketed[start[a] as usize..start[a + 1] as usize];
-            for i in 1..bucket.len() {
-                let x = bucket[i];
-                let mut j = i;
-                while j > 0 && bucket[j - 1].0 > x.0 {
-                    bucket[j] = bucket[j - 1];
-                    j -= 1;
-                }
-                bucket[j] = x;
-            }
-        }
-        keyed = bucketed;
+    // 1. Canonical cells: sorted vertex tuple as key; the stored tuple keeps the positive
+    //    orientation. Counting sort on the lowest vertex (counted from the minimum alone), then
+    //    a short insertion sort per bucket (about six cells share a lowest vertex) on the other
+    //    three, packed as (v1 << 32 | v2, v3): linear time instead of one large comparison sort.
+    let mut start = vec![0u32; n as usize + 1];
+    for t in k.finite_tets() {
+        let v = k.t[t as usize].v;
+        start[v[0].min(v[1]).min(v[2].min(v[3])) as usize + 1] += 1;
     }
+    for i in 0..n as usize {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut keyed = vec![(0u64, 0u32, 0u32); start[n as usize] as usize];
+    for t in k.finite_tets() {
+        let mut s = k.t[t as usize].v;
+        let _ = sort4_parity(&mut s);
+        let slot = &mut fill[s[0] as usize];
+        keyed[*slot as usize] = ((u64::from(s[1]) << 32) | u64::from(s[2]), s[3], t);
+        *slot += 1;
+    }
+    drop(fill);
+    for a in 0..n as usize {
+        let bucket = &mut keyed[start[a] as usize..start[a + 1] as usize];
+        for i in 1..bucket.len() {
+            let x = bucket[i];
+            let mut j = i;
+            while j > 0 && (bucket[j - 1].0, bucket[j - 1].1) > (x.0, x.1) {
+                bucket[j] = bucket[j - 1];
+                j -= 1;
+            }
+            bucket[j] = x;
+        }
+    }
+    drop(start);
     let mut map = vec![NONE; k.t.len()];
     let mut cells = Vec::with_capacity(keyed.len());
     // Kernel-numbered neighbours, permuted with the vertices (so no vertex search is needed to
     // match them up), then remapped once `map` is complete; infinite tets map to NONE.
     let mut cell_neighbors = Vec::with_capacity(keyed.len());
-    for (c, &(_, t)) in keyed.iter().enumerate() {
+    for (c, &(_, _, t)) in keyed.iter().enumerate() {
         map[t as usize] = c as u32;
         let mut w = k.t[t as usize].v;
         let mut nb = k.t[t as usize].nb;
