@@ -172,26 +172,17 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
             }
         }
         insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
-        let first_edge = edges.len() as u32;
-        for (i, &(b, c, count)) in ebuf.iter().enumerate() {
+        for &(b, c, count) in &ebuf {
             edges.push([a, b]);
             edge_first_cell.push(c);
             edge_count.push(count);
-            slot_of[b as usize] = first_edge + i as u32;
-        }
-        for &c in &vertex_cell_list[lo..hi] {
-            let w = cells[c as usize];
-            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
-            for (ib, &b) in w.iter().enumerate() {
-                if b > a {
-                    cell_edges[c as usize][EDGE_OF_SLOTS[ia][ib] as usize] = slot_of[b as usize];
-                }
-            }
         }
     }
 
     // 5. Ordered rings around each edge: walk forward from the lowest cell; if the walk leaves
-    //    the hull, the edge is on the hull and the chain is completed by walking backward.
+    //    the hull, the edge is on the hull and the chain is completed by walking backward. Each
+    //    cell around the edge is visited once, and the walk knows the edge's local slots there,
+    //    so it also fills `cell_edges`.
     let mut edge_ring_offsets = Vec::with_capacity(edges.len() + 1);
     let mut edge_ring = Vec::with_capacity(6 * nc);
     let mut edge_on_hull = vec![false; edges.len()];
@@ -205,7 +196,8 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         let mut closed = false;
         loop {
             edge_ring.push(c);
-            let nx = step(&cells, &cell_neighbors, c, a, b, true);
+            let (nx, le) = step(&cells, &cell_neighbors, c, a, b, true);
+            cell_edges[c as usize][le as usize] = ei as u32;
             if nx == start {
                 closed = true;
                 break;
@@ -217,10 +209,12 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         }
         if !closed {
             back.clear();
-            let mut c = step(&cells, &cell_neighbors, start, a, b, false);
+            let mut c = step(&cells, &cell_neighbors, start, a, b, false).0;
             while c != NONE && back.len() <= count {
                 back.push(c);
-                c = step(&cells, &cell_neighbors, c, a, b, false);
+                let (nx, le) = step(&cells, &cell_neighbors, c, a, b, false);
+                cell_edges[c as usize][le as usize] = ei as u32;
+                c = nx;
             }
             let fwd: Vec<u32> = edge_ring.drain(base..).collect();
             edge_ring.extend(back.iter().rev());
@@ -356,16 +350,19 @@ fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
 /// With the other two vertices x, y named so that (a, b, x, y) is an even permutation of the
 /// positive stored tuple, `orient3d(a, b, x, y) > 0`, i.e. (b−a)·(x⊥ × y⊥) < 0: turning from y to
 /// x is right-handed about a → b. Forward therefore crosses the face (a, b, x), opposite y.
-fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: bool) -> u32 {
+///
+/// Also returns the local edge index of (a, b) in cell `c` (`LOCAL_EDGES` order).
+fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: bool) -> (u32, u8) {
     let w = cells[c as usize];
     let ia = w.iter().position(|&v| v == a).unwrap_or(0);
     let ib = w.iter().position(|&v| v == b).unwrap_or(1);
     let (ix, iy) = RING_SLOTS[ia][ib];
-    if forward {
+    let next = if forward {
         nbs[c as usize][iy as usize]
     } else {
         nbs[c as usize][ix as usize]
-    }
+    };
+    (next, EDGE_OF_SLOTS[ia][ib])
 }
 
 /// `RING_SLOTS[ia][ib] = (ix, iy)`: the other two slots ordered so that (ia, ib, ix, iy) is an
