@@ -304,28 +304,43 @@ impl PoreNetwork {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
+        // One radius for every grain (the common monodisperse case): the passes read it as a
+        // constant instead of gathering it per vertex. Same values, so the same bits.
+        let rep = match radius.first() {
+            Some(&r0) if radius.iter().all(|&r| r == r0) => self.refresh_passes(pos, move |_| r0),
+            _ => self.refresh_passes(pos, |v| radius[v as usize]),
+        };
+        self.last = rep;
+        Ok(rep)
+    }
+
+    /// The refresh passes, with `rad(v)` the radius of grain v. Edges first, then faces, then
+    /// cells: each length and face area is computed once and read by the (five or so) cells
+    /// sharing it. Each pass is its own function so profiles attribute costs, and writes through
+    /// zipped iterators or re-sliced outputs so they need no bounds checks.
+    #[inline(always)]
+    fn refresh_passes<P: Point3>(
+        &mut self,
+        pos: &[P],
+        rad: impl Fn(u32) -> f64 + Copy,
+    ) -> RefreshReport {
         let t = &self.topo;
-        // Edges first, then faces, then cells: each length and face area is computed once and
-        // read by the (five or so) cells sharing it. Each pass is its own function so profiles
-        // attribute costs, and writes through zipped iterators so the outputs need no bounds
-        // checks.
-        refresh_edges(t, pos, radius, &mut self.edges);
+        refresh_edges(t, pos, rad, &mut self.edges);
         let mut rep = RefreshReport {
-            poke_through_faces: refresh_faces(t, pos, radius, &mut self.faces),
+            poke_through_faces: refresh_faces(t, pos, rad, &mut self.faces),
             ..RefreshReport::default()
         };
         refresh_cells(
             t,
             pos,
-            radius,
+            rad,
             &self.edges,
             &self.faces,
             &mut self.cells,
             &mut rep,
         );
         rep.non_delaunay_faces = count_non_delaunay(t, &self.face_far, pos, &self.cells);
-        self.last = rep;
-        Ok(rep)
+        rep
     }
 
     /// Recomputes liquid eligibility for the wall planes: a vertex is eligible when its centre
@@ -457,12 +472,17 @@ fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreEr
 }
 
 #[inline(never)]
-fn refresh_edges<P: Point3>(t: &Triangulation, pos: &[P], radius: &[f64], e: &mut EdgeArrays) {
+fn refresh_edges<P: Point3>(
+    t: &Triangulation,
+    pos: &[P],
+    rad: impl Fn(u32) -> f64,
+    e: &mut EdgeArrays,
+) {
     let out = e.length.iter_mut().zip(e.gap.iter_mut());
     for (&[a, b], (len, gap)) in t.edges.iter().zip(out) {
         let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
         *len = d;
-        *gap = d - radius[a as usize] - radius[b as usize];
+        *gap = d - rad(a) - rad(b);
     }
 }
 
@@ -471,7 +491,7 @@ fn refresh_edges<P: Point3>(t: &Triangulation, pos: &[P], radius: &[f64], e: &mu
 fn refresh_faces<P: Point3>(
     t: &Triangulation,
     pos: &[P],
-    radius: &[f64],
+    rad: impl Fn(u32) -> f64,
     f: &mut FaceArrays,
 ) -> u32 {
     let mut poke = 0;
@@ -482,7 +502,7 @@ fn refresh_faces<P: Point3>(
         .zip(f.throat_radius.iter_mut().zip(f.flags.iter_mut()));
     for (tri, ((area, void_area), (throat, flags))) in t.faces.iter().zip(out) {
         let p = tri.map(|v| pos[v as usize].vec3());
-        let r = tri.map(|v| radius[v as usize]);
+        let r = tri.map(&rad);
         let h = formulas::face_hot(p, r);
         *area = h.area;
         *void_area = h.void_area;
@@ -500,7 +520,7 @@ fn refresh_faces<P: Point3>(
 fn refresh_cells<P: Point3>(
     t: &Triangulation,
     pos: &[P],
-    radius: &[f64],
+    rad: impl Fn(u32) -> f64,
     e: &EdgeArrays,
     f: &FaceArrays,
     c: &mut CellArrays,
@@ -523,7 +543,7 @@ fn refresh_cells<P: Point3>(
         let cr = (cc - p[0]).norm();
         centre[i] = [cc.x, cc.y, cc.z];
         circumradius[i] = cr;
-        let r = w.map(|v| radius[v as usize]);
+        let r = w.map(&rad);
         pore_radius[i] = cr - formulas::max_radius(r);
         let l = cell_edges[i].map(|ei| e.length[ei as usize]);
         let lmax = formulas::max_length(l);
