@@ -120,6 +120,10 @@ pub(super) fn count_non_delaunay<P: Point3>(
     c: &CellArrays,
 ) -> u32 {
     let mut count = 0;
+    // All cell arrays re-sliced to one length, so one bounds check on c0 covers every read.
+    let nc = c.volume.len();
+    let (centre, radius) = (&c.circumcentre[..nc], &c.circumradius[..nc]);
+    let (flags, volume) = (&c.flags[..nc], &c.volume[..nc]);
     for (&far, fc) in face_far.iter().zip(t.face_cells.iter()) {
         if far == NONE {
             continue;
@@ -129,12 +133,12 @@ pub(super) fn count_non_delaunay<P: Point3>(
         // float answer is certain outside that margin. Near ties, inverted and sliver cells
         // go to the exact predicate.
         let c0 = fc[0] as usize;
-        let cc = Vec3::from(c.circumcentre[c0]);
-        let rc = c.circumradius[c0];
+        let cc = Vec3::from(centre[c0]);
+        let rc = radius[c0];
         let r2 = rc * rc;
         let d2 = (pos[far as usize].vec3() - cc).norm_squared();
         let well_shaped =
-            c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && c.volume[c0] > 1e-9 * r2 * rc;
+            flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && volume[c0] > 1e-9 * r2 * rc;
         let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
             d2 < r2
         } else {
