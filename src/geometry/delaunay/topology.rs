@@ -145,10 +145,15 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     //    sorts instead of one large one. Faces come straight from the cells (each from its
     //    lower cell), edges from the cells around each vertex.
     let (faces, face_cells, cell_faces) = number_faces(n, &cells, &cell_neighbors)?;
+    // 5. Edges with their rings, per lowest vertex: the ring walks read the cells around a,
+    //    just read to enumerate its edges and so still in cache.
     let mut edges: Vec<[u32; 2]> = Vec::with_capacity(nc + n as usize);
-    let mut edge_first_cell: Vec<u32> = Vec::with_capacity(nc + n as usize);
-    let mut edge_count: Vec<u32> = Vec::with_capacity(nc + n as usize);
     let mut cell_edges = vec![[NONE; 6]; nc];
+    let mut edge_ring_offsets = Vec::with_capacity(nc + n as usize + 1);
+    let mut edge_ring = Vec::with_capacity(6 * nc);
+    let mut edge_on_hull = Vec::with_capacity(nc + n as usize);
+    let mut back: Vec<u32> = Vec::new();
+    edge_ring_offsets.push(0u32);
     // Unique edge partners b > a of the current vertex, with their first (lowest) cell and
     // cell count; `slot_of[b]` indexes that list while vertex `a` is processed (stamped by a).
     let mut ebuf: Vec<(u32, u32, u32)> = Vec::new();
@@ -172,63 +177,25 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
             }
         }
         insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
-        for &(b, c, count) in &ebuf {
+        for &(b, start, count) in &ebuf {
+            let ei = edges.len() as u32;
             edges.push([a, b]);
-            edge_first_cell.push(c);
-            edge_count.push(count);
+            let ring = Ring {
+                cells: &cells,
+                nbs: &cell_neighbors,
+                edge: (a, b),
+                id: ei,
+            };
+            let closed = ring.walk(
+                start,
+                count as usize,
+                &mut edge_ring,
+                &mut back,
+                &mut cell_edges,
+            )?;
+            edge_on_hull.push(!closed);
+            edge_ring_offsets.push(edge_ring.len() as u32);
         }
-    }
-
-    // 5. Ordered rings around each edge: walk forward from the lowest cell; if the walk leaves
-    //    the hull, the edge is on the hull and the chain is completed by walking backward. Each
-    //    cell around the edge is visited once, and the walk knows the edge's local slots there,
-    //    so it also fills `cell_edges`.
-    let mut edge_ring_offsets = Vec::with_capacity(edges.len() + 1);
-    let mut edge_ring = Vec::with_capacity(6 * nc);
-    let mut edge_on_hull = vec![false; edges.len()];
-    let mut back: Vec<u32> = Vec::new();
-    edge_ring_offsets.push(0u32);
-    for (ei, &[a, b]) in edges.iter().enumerate() {
-        let count = edge_count[ei] as usize;
-        let start = edge_first_cell[ei];
-        let base = edge_ring.len();
-        let mut c = start;
-        let mut closed = false;
-        loop {
-            edge_ring.push(c);
-            let (nx, le) = step(&cells, &cell_neighbors, c, a, b, true);
-            cell_edges[c as usize][le as usize] = ei as u32;
-            if nx == start {
-                closed = true;
-                break;
-            }
-            if nx == NONE || edge_ring.len() - base > count {
-                break;
-            }
-            c = nx;
-        }
-        if !closed {
-            back.clear();
-            let mut c = step(&cells, &cell_neighbors, start, a, b, false).0;
-            while c != NONE && back.len() <= count {
-                back.push(c);
-                let (nx, le) = step(&cells, &cell_neighbors, c, a, b, false);
-                cell_edges[c as usize][le as usize] = ei as u32;
-                c = nx;
-            }
-            let fwd: Vec<u32> = edge_ring.drain(base..).collect();
-            edge_ring.extend(back.iter().rev());
-            edge_ring.extend(fwd);
-        }
-        let len = edge_ring.len() - base;
-        if len != count {
-            return Err(DelaunayError::Internal(format!(
-                "edge {:?}: ring has {len} cells, {count} expected",
-                [a, b]
-            )));
-        }
-        edge_on_hull[ei] = !closed;
-        edge_ring_offsets.push(edge_ring.len() as u32);
     }
 
     let mut vertex_on_hull = vec![false; n as usize];
@@ -342,6 +309,70 @@ fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
             j -= 1;
         }
         v[j] = x;
+    }
+}
+
+/// The ring of cells around one edge.
+struct Ring<'a> {
+    cells: &'a [[u32; 4]],
+    nbs: &'a [[u32; 4]],
+    edge: (u32, u32),
+    /// The edge's id, written into `cell_edges` of every cell around it.
+    id: u32,
+}
+
+impl Ring<'_> {
+    /// Appends the ring to `ring` in rotation order: walk forward from `start` (the edge's
+    /// lowest cell); if the walk leaves the hull, the edge is on the hull and the chain is
+    /// completed by walking backward. Each cell around the edge is visited once, and the walk
+    /// knows the edge's local slots there, so it also fills `cell_edges`. Returns whether the
+    /// ring is closed; an error if it does not hold `count` cells.
+    fn walk(
+        &self,
+        start: u32,
+        count: usize,
+        ring: &mut Vec<u32>,
+        back: &mut Vec<u32>,
+        cell_edges: &mut [[u32; 6]],
+    ) -> Result<bool, DelaunayError> {
+        let (a, b) = self.edge;
+        let base = ring.len();
+        let mut c = start;
+        let mut closed = false;
+        loop {
+            ring.push(c);
+            let (nx, le) = step(self.cells, self.nbs, c, a, b, true);
+            cell_edges[c as usize][le as usize] = self.id;
+            if nx == start {
+                closed = true;
+                break;
+            }
+            if nx == NONE || ring.len() - base > count {
+                break;
+            }
+            c = nx;
+        }
+        if !closed {
+            back.clear();
+            let mut c = step(self.cells, self.nbs, start, a, b, false).0;
+            while c != NONE && back.len() <= count {
+                back.push(c);
+                let (nx, le) = step(self.cells, self.nbs, c, a, b, false);
+                cell_edges[c as usize][le as usize] = self.id;
+                c = nx;
+            }
+            let fwd: Vec<u32> = ring.drain(base..).collect();
+            ring.extend(back.iter().rev());
+            ring.extend(fwd);
+        }
+        let len = ring.len() - base;
+        if len != count {
+            return Err(DelaunayError::Internal(format!(
+                "edge {:?}: ring has {len} cells, {count} expected",
+                [a, b]
+            )));
+        }
+        Ok(closed)
     }
 }
 
