@@ -23,6 +23,7 @@
 //! ```
 
 mod kernel;
+mod predicates;
 pub mod sort;
 mod topology;
 
