@@ -15,7 +15,7 @@
 //! which is the same as inside the circumsphere of the finite tet behind it (same perturbed test).
 //! That second clause is what keeps coplanar hull faces from producing zero-volume tets.
 
-use super::predicates::{insphere_filtered, orient3d_inline};
+use super::predicates::{c3, insphere_filtered, orient3d_inline};
 use super::DelaunayError;
 use robust::{orient3d, Coord3D};
 
@@ -23,15 +23,6 @@ use robust::{orient3d, Coord3D};
 pub const INF: u32 = u32::MAX;
 /// Marks a slot of the tet pool that is on the free list.
 const DEAD: u32 = u32::MAX - 1;
-
-#[inline(always)]
-fn c3(p: [f64; 3]) -> Coord3D<f64> {
-    Coord3D {
-        x: p[0],
-        y: p[1],
-        z: p[2],
-    }
-}
 
 #[derive(Clone, Copy)]
 pub struct Tet {

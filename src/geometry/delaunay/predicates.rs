@@ -4,8 +4,9 @@
 
 use robust::{insphere, orient3d, Coord3D};
 
+/// `robust`'s point type from an array.
 #[inline(always)]
-fn c3(p: [f64; 3]) -> Coord3D<f64> {
+pub(super) fn c3(p: [f64; 3]) -> Coord3D<f64> {
     Coord3D {
         x: p[0],
         y: p[1],
@@ -112,36 +113,53 @@ pub fn orient3d_inline(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f6
 mod tests {
     use super::*;
 
-    fn c(p: [f64; 3]) -> Coord3D<f64> {
-        c3(p)
+    /// xorshift64 uniform numbers in [0, 1).
+    fn uniform(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Five random points on the sphere of radius `scale` (cospherical up to rounding).
+    fn on_sphere(next: &mut impl FnMut() -> f64, scale: f64) -> [[f64; 3]; 5] {
+        let mut pts = [[0.0f64; 3]; 5];
+        for p in pts.iter_mut() {
+            let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
+            let s = (1.0 - u * u).sqrt();
+            *p = [
+                scale * s * libm::cos(v),
+                scale * s * libm::sin(v),
+                scale * u,
+            ];
+        }
+        pts
+    }
+
+    /// The filtered and the exact insphere agree in sign (zero included).
+    fn assert_same_sign(pts: [[f64; 3]; 5], what: &str) {
+        let exact = insphere(c3(pts[0]), c3(pts[1]), c3(pts[2]), c3(pts[3]), c3(pts[4]));
+        let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
+        assert_eq!(
+            exact.signum() as i32 * i32::from(exact != 0.0),
+            fast.signum() as i32 * i32::from(fast != 0.0),
+            "{what}"
+        );
     }
 
     /// The filtered predicate has the exact sign on random, near-cospherical and exactly
     /// cospherical configurations, at several scales.
     #[test]
     fn filtered_insphere_has_the_exact_sign() {
-        let mut x = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x9E37_79B9_7F4A_7C15);
         let mut tested = 0;
         for scale in [1e-30, 1e-3, 1.0, 1e4, 1e40] {
             for k in 0..4000 {
                 // Points on the unit sphere (cospherical up to rounding), e perturbed by a tiny
                 // radial amount for k % 3 == 1, exactly on a lattice sphere for k % 3 == 2.
-                let mut pts = [[0.0f64; 3]; 5];
-                for p in pts.iter_mut() {
-                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
-                    let s = (1.0 - u * u).sqrt();
-                    *p = [
-                        scale * s * libm::cos(v),
-                        scale * s * libm::sin(v),
-                        scale * u,
-                    ];
-                }
+                let mut pts = on_sphere(&mut next, scale);
                 if k % 3 == 1 {
                     let f = 1.0 + (next() - 0.5) * 1e-14;
                     pts[4] = pts[4].map(|x| x * f);
@@ -155,12 +173,7 @@ mod tests {
                     ];
                     pts = pts.map(|p| p.map(|x| x * scale));
                 }
-                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
-                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
-                assert_eq!(
-                    exact.signum() as i32 * i32::from(exact != 0.0),
-                    fast.signum() as i32 * i32::from(fast != 0.0)
-                );
+                assert_same_sign(pts, &format!("scale {scale:e}, case {k}"));
                 tested += 1;
             }
         }
@@ -171,36 +184,15 @@ mod tests {
     /// both ends of that range (coordinates around 1e±25) the sign must still be exact.
     #[test]
     fn filtered_insphere_is_exact_near_the_range_limits() {
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x2545_F491_4F6C_DD1D);
         for scale in [3e-26, 1e-25, 1e-24, 1e24, 1e25, 3e25] {
             for k in 0..2000 {
-                let mut pts = [[0.0f64; 3]; 5];
-                for p in pts.iter_mut() {
-                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
-                    let s = (1.0 - u * u).sqrt();
-                    *p = [
-                        scale * s * libm::cos(v),
-                        scale * s * libm::sin(v),
-                        scale * u,
-                    ];
-                }
+                let mut pts = on_sphere(&mut next, scale);
                 if k % 2 == 1 {
                     let f = 1.0 + (next() - 0.5) * 1e-13;
                     pts[4] = pts[4].map(|x| x * f);
                 }
-                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
-                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
-                assert_eq!(
-                    exact.signum() as i32 * i32::from(exact != 0.0),
-                    fast.signum() as i32 * i32::from(fast != 0.0),
-                    "scale {scale:e}, case {k}"
-                );
+                assert_same_sign(pts, &format!("scale {scale:e}, case {k}"));
             }
         }
     }

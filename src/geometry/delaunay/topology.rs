@@ -4,17 +4,9 @@
 //! set of cells, never on the kernel's internal slot reuse.
 
 use super::kernel::Kernel;
+use super::predicates::c3;
 use super::{DelaunayError, Triangulation, NONE};
-use robust::{insphere, orient3d, Coord3D};
-
-#[inline(always)]
-fn c3(p: [f64; 3]) -> Coord3D<f64> {
-    Coord3D {
-        x: p[0],
-        y: p[1],
-        z: p[2],
-    }
-}
+use robust::{insphere, orient3d};
 
 /// Sorts `v` in place, applying the same swaps to `nb`, and returns whether an odd number of
 /// swaps was needed.
