@@ -19,6 +19,7 @@
 //! vertices are.
 
 pub mod formulas;
+mod passes;
 
 use crate::geometry::delaunay::{Triangulation, NONE};
 use crate::math::Vec3;
@@ -304,28 +305,43 @@ impl PoreNetwork {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
+        // One radius for every grain (the common monodisperse case): the passes read it as a
+        // constant instead of gathering it per vertex. Same values, so the same bits.
+        let rep = match radius.first() {
+            Some(&r0) if radius.iter().all(|&r| r == r0) => self.refresh_passes(pos, move |_| r0),
+            _ => self.refresh_passes(pos, |v| radius[v as usize]),
+        };
+        self.last = rep;
+        Ok(rep)
+    }
+
+    /// The refresh passes, with `rad(v)` the radius of grain v. Edges first, then faces, then
+    /// cells: each length and face area is computed once and read by the (five or so) cells
+    /// sharing it. Each pass is its own function so profiles attribute costs, and writes through
+    /// zipped iterators or re-sliced outputs so they need no bounds checks.
+    #[inline(always)]
+    fn refresh_passes<P: Point3>(
+        &mut self,
+        pos: &[P],
+        rad: impl Fn(u32) -> f64 + Copy,
+    ) -> RefreshReport {
         let t = &self.topo;
-        // Edges first, then faces, then cells: each length and face area is computed once and
-        // read by the (five or so) cells sharing it. Each pass is its own function so profiles
-        // attribute costs, and writes through zipped iterators so the outputs need no bounds
-        // checks.
-        refresh_edges(t, pos, radius, &mut self.edges);
+        passes::refresh_edges(t, pos, rad, &mut self.edges);
         let mut rep = RefreshReport {
-            poke_through_faces: refresh_faces(t, pos, radius, &mut self.faces),
+            poke_through_faces: passes::refresh_faces(t, pos, rad, &mut self.faces),
             ..RefreshReport::default()
         };
-        refresh_cells(
+        passes::refresh_cells(
             t,
             pos,
-            radius,
+            rad,
             &self.edges,
             &self.faces,
             &mut self.cells,
             &mut rep,
         );
-        rep.non_delaunay_faces = count_non_delaunay(t, &self.face_far, pos, &self.cells);
-        self.last = rep;
-        Ok(rep)
+        rep.non_delaunay_faces = passes::count_non_delaunay(t, &self.face_far, pos, &self.cells);
+        rep
     }
 
     /// Recomputes liquid eligibility for the wall planes: a vertex is eligible when its centre
@@ -454,139 +470,4 @@ fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreEr
             got,
         })
     }
-}
-
-#[inline(never)]
-fn refresh_edges<P: Point3>(t: &Triangulation, pos: &[P], radius: &[f64], e: &mut EdgeArrays) {
-    let out = e.length.iter_mut().zip(e.gap.iter_mut());
-    for (&[a, b], (len, gap)) in t.edges.iter().zip(out) {
-        let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
-        *len = d;
-        *gap = d - radius[a as usize] - radius[b as usize];
-    }
-}
-
-/// Face pass; returns the number of poke-through faces.
-#[inline(never)]
-fn refresh_faces<P: Point3>(
-    t: &Triangulation,
-    pos: &[P],
-    radius: &[f64],
-    f: &mut FaceArrays,
-) -> u32 {
-    let mut poke = 0;
-    let out = f
-        .area
-        .iter_mut()
-        .zip(f.void_area.iter_mut())
-        .zip(f.throat_radius.iter_mut().zip(f.flags.iter_mut()));
-    for (tri, ((area, void_area), (throat, flags))) in t.faces.iter().zip(out) {
-        let p = tri.map(|v| pos[v as usize].vec3());
-        let r = tri.map(|v| radius[v as usize]);
-        let h = formulas::face_hot(p, r);
-        *area = h.area;
-        *void_area = h.void_area;
-        *throat = h.throat_radius;
-        *flags = h.flags;
-        poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
-    }
-    poke
-}
-
-#[inline(never)]
-fn refresh_cells<P: Point3>(
-    t: &Triangulation,
-    pos: &[P],
-    radius: &[f64],
-    e: &EdgeArrays,
-    f: &FaceArrays,
-    c: &mut CellArrays,
-    rep: &mut RefreshReport,
-) {
-    let topo = t
-        .cells
-        .iter()
-        .zip(t.cell_edges.iter().zip(t.cell_faces.iter()));
-    let out = c
-        .volume
-        .iter_mut()
-        .zip(c.grain_volume.iter_mut().zip(c.pore_volume.iter_mut()))
-        .zip(
-            c.circumcentre
-                .iter_mut()
-                .zip(c.circumradius.iter_mut())
-                .zip(c.pore_radius.iter_mut().zip(c.flags.iter_mut())),
-        );
-    for ((w, (ce, cf)), ((vol, (gv, pv)), ((cc, cr), (pr, fl)))) in topo.zip(out) {
-        let p = w.map(|v| pos[v as usize].vec3());
-        let r = w.map(|v| radius[v as usize]);
-        let l = ce.map(|ei| e.length[ei as usize]);
-        let face2 = cf.map(|fi| {
-            let a2 = 2.0 * f.area[fi as usize];
-            a2 * a2
-        });
-        let h = formulas::cell_hot_with(p, r, l, face2);
-        *vol = h.volume;
-        *gv = h.grain_volume;
-        *pv = h.pore_volume;
-        *cc = [h.circumcentre.x, h.circumcentre.y, h.circumcentre.z];
-        *cr = h.circumradius;
-        *pr = h.pore_radius;
-        *fl = h.flags;
-        rep.inverted_cells += u32::from(h.flags & CELL_INVERTED != 0);
-        rep.poke_through_cells += u32::from(h.flags & CELL_POKE_THROUGH != 0);
-        rep.clamped_cells += u32::from(h.flags & CELL_CLAMPED != 0);
-        rep.overlap_cells += u32::from(h.flags & CELL_OVERLAP != 0);
-    }
-}
-
-/// Interior faces whose far vertex lies strictly inside the circumsphere of the face's lower
-/// cell.
-#[inline(never)]
-fn count_non_delaunay<P: Point3>(
-    t: &Triangulation,
-    face_far: &[u32],
-    pos: &[P],
-    c: &CellArrays,
-) -> u32 {
-    let mut count = 0;
-    for (&far, fc) in face_far.iter().zip(t.face_cells.iter()) {
-        if far == NONE {
-            continue;
-        }
-        // Float filter on the stored circumsphere. The computed circumcentre's relative error
-        // grows like ε·R³/V; with V ≥ 1e-9·R³ it stays far below the 1e-6 margin, so the
-        // float answer is certain outside that margin. Near ties, inverted and sliver cells
-        // go to the exact predicate.
-        let c0 = fc[0] as usize;
-        let cc = Vec3::from(c.circumcentre[c0]);
-        let rc = c.circumradius[c0];
-        let r2 = rc * rc;
-        let d2 = (pos[far as usize].vec3() - cc).norm_squared();
-        let well_shaped =
-            c.flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && c.volume[c0] > 1e-9 * r2 * rc;
-        let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
-            d2 < r2
-        } else {
-            exact_violation(t, pos, c0, far)
-        };
-        count += u32::from(violated);
-    }
-    count
-}
-
-/// Exact local Delaunay test of cell `c` against vertex `far`, sign-corrected for orientation.
-fn exact_violation<P: Point3>(t: &Triangulation, pos: &[P], c: usize, far: u32) -> bool {
-    let q = |i: u32| {
-        let v = pos[i as usize].vec3();
-        robust::Coord3D {
-            x: v.x,
-            y: v.y,
-            z: v.z,
-        }
-    };
-    let w = t.cells[c];
-    let o = robust::orient3d(q(w[0]), q(w[1]), q(w[2]), q(w[3]));
-    let s = robust::insphere(q(w[0]), q(w[1]), q(w[2]), q(w[3]), q(far));
-    (o > 0.0 && s > 0.0) || (o < 0.0 && s < 0.0)
 }

@@ -15,88 +15,19 @@
 //! which is the same as inside the circumsphere of the finite tet behind it (same perturbed test).
 //! That second clause is what keeps coplanar hull faces from producing zero-volume tets.
 
+use super::predicates::{c3, insphere_filtered, orient3d_inline};
 use super::DelaunayError;
-use robust::{insphere, orient3d, Coord3D};
+use robust::{orient3d, Coord3D};
 
 /// The infinite vertex.
 pub const INF: u32 = u32::MAX;
 /// Marks a slot of the tet pool that is on the free list.
 const DEAD: u32 = u32::MAX - 1;
 
-#[inline(always)]
-fn c3(p: [f64; 3]) -> Coord3D<f64> {
-    Coord3D {
-        x: p[0],
-        y: p[1],
-        z: p[2],
-    }
-}
-
 #[derive(Clone, Copy)]
 pub struct Tet {
     pub v: [u32; 4],
     pub nb: [u32; 4],
-}
-
-/// Shewchuk's first-stage relative error bound of `insphere`, (16 + 224ε)ε.
-const ISPERRBOUND_A: f64 = (16.0 + 224.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
-/// Static bound on the permanent of the insphere determinant when every coordinate difference
-/// is at most M in magnitude: 4 lifts ≤ 3M² times 3 terms ≤ 2M²·M, i.e. 72 M⁵; 1 % margin for
-/// the rounding of the computed permanent, 1 % more for the squared comparison.
-const INSPHERE_STATIC: f64 = 72.0 * 1.02 * ISPERRBOUND_A;
-/// Its square, for the square-root-free test in [`insphere_filtered`].
-const INSPHERE_STATIC_SQ: f64 = INSPHERE_STATIC * INSPHERE_STATIC;
-
-/// `insphere(a, b, c, d, e)` with the sign of `robust::insphere`, cheaper in the common case:
-/// the same first-stage determinant (same operations, same order), but certified by a static
-/// bound 72·M⁵·errA instead of Shewchuk's computed permanent; when that bound cannot certify
-/// the sign (near-cospherical points, or a lift outside [1e-50, 1e50] where the squared bound
-/// could under- or overflow) the exact adaptive predicate decides. So the sign is always the
-/// exact one.
-#[inline(always)]
-pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> f64 {
-    let aex = a[0] - e[0];
-    let bex = b[0] - e[0];
-    let cex = c[0] - e[0];
-    let dex = d[0] - e[0];
-    let aey = a[1] - e[1];
-    let bey = b[1] - e[1];
-    let cey = c[1] - e[1];
-    let dey = d[1] - e[1];
-    let aez = a[2] - e[2];
-    let bez = b[2] - e[2];
-    let cez = c[2] - e[2];
-    let dez = d[2] - e[2];
-    let ab = aex * bey - bex * aey;
-    let bc = bex * cey - cex * bey;
-    let cd = cex * dey - dex * cey;
-    let da = dex * aey - aex * dey;
-    let ac = aex * cey - cex * aey;
-    let bd = bex * dey - dex * bey;
-    let abc = aez * bc - bez * ac + cez * ab;
-    let bcd = bez * cd - cez * bd + dez * bc;
-    let cda = cez * da + dez * ac + aez * cd;
-    let dab = dez * ab + aez * bd + bez * da;
-    let alift = aex * aex + aey * aey + aez * aez;
-    let blift = bex * bex + bey * bey + bez * bez;
-    let clift = cex * cex + cey * cey + cez * cez;
-    let dlift = dex * dex + dey * dey + dez * dez;
-    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
-    // Every coordinate difference is at most √L in magnitude, L the largest lift, so the
-    // static bound 72·M⁵·errA holds with M² = L. Comparing squares, det² > (72·errA)²·L⁵,
-    // needs no square root and only three max operations (instead of twelve abs and eleven
-    // max); the constant's 2 % margin covers the rounding of det², of L⁵ and of the lifts.
-    // L ≤ 3 M², so the bound is at most 3^2.5 ≈ 16 times looser: still far below the
-    // determinant of any configuration that is not nearly cospherical.
-    let mx = |a: f64, b: f64| if a > b { a } else { b };
-    let l = mx(mx(alift, blift), mx(clift, dlift));
-    if l > 1e-50 && l < 1e50 {
-        let l2 = l * l;
-        if det * det > INSPHERE_STATIC_SQ * (l2 * l2 * l) {
-            return det;
-        }
-    }
-    insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
 }
 
 pub struct Kernel<'a> {
@@ -116,10 +47,26 @@ pub struct Kernel<'a> {
     /// Open-addressing table pairing the new tets across their faces through q, keyed by the
     /// edge those faces share with the cavity boundary. Only looked up, never iterated, so the
     /// hash does not influence any result.
-    table: Vec<(u64, u32, u8)>,
-    used: Vec<u32>,
-    new_tets: Vec<u32>,
+    /// An entry is live only while its stamp equals the current insertion's epoch, so the table
+    /// never needs clearing.
+    table: Vec<Link>,
 }
+
+/// Entry of the link table: edge key, the new tet and its slot opposite the face, the epoch.
+#[derive(Clone, Copy)]
+struct Link {
+    key: u64,
+    tet: u32,
+    stamp: u32,
+    slot: u8,
+}
+
+const NO_LINK: Link = Link {
+    key: 0,
+    tet: 0,
+    stamp: 0,
+    slot: 0,
+};
 
 /// `OTHER_TWO[j][k]`: the two slots other than j and k (j ≠ k).
 const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
@@ -153,9 +100,6 @@ const fn new_faces() -> [[(u8, u8, u8); 3]; 4] {
     t
 }
 
-/// Empty slot of the link table (a real key has a < b, so it never equals this).
-const EMPTY: u64 = u64::MAX;
-
 impl<'a> Kernel<'a> {
     /// Starts from the tetrahedron `first` (any orientation, non-coplanar) and its four infinite
     /// neighbours.
@@ -172,9 +116,7 @@ impl<'a> Kernel<'a> {
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            table: vec![(EMPTY, 0, 0); 256],
-            used: Vec::new(),
-            new_tets: Vec::new(),
+            table: vec![NO_LINK; 256],
         };
         if k.orient(first) < 0.0 {
             first.swap(2, 3);
@@ -223,7 +165,7 @@ impl<'a> Kernel<'a> {
             self.pt_or_q(t[3], q),
         ];
         c[k] = q;
-        orient3d(c3(c[0]), c3(c[1]), c3(c[2]), c3(c[3]))
+        orient3d_inline(c[0], c[1], c[2], c[3])
     }
 
     #[inline(always)]
@@ -264,8 +206,7 @@ impl<'a> Kernel<'a> {
     /// weights), so the result is a valid Delaunay triangulation without flat cells; lower
     /// index first reproduces TetGen's cell counts on lattices.
     #[inline(always)]
-    fn in_sphere_sos(&self, t: [u32; 4], qi: u32) -> bool {
-        let q = self.pts[qi as usize];
+    fn in_sphere_sos(&self, t: [u32; 4], qi: u32, q: [f64; 3]) -> bool {
         let pt = |i: u32| self.pts[i as usize];
         let s = insphere_filtered(pt(t[0]), pt(t[1]), pt(t[2]), pt(t[3]), q);
         if s != 0.0 {
@@ -295,11 +236,10 @@ impl<'a> Kernel<'a> {
     }
 
     #[inline(always)]
-    fn conflicts(&self, t: u32, qi: u32) -> bool {
-        let q = self.pts[qi as usize];
+    fn conflicts(&self, t: u32, qi: u32, q: [f64; 3]) -> bool {
         let v = self.t[t as usize].v;
         match Self::inf_slot(&v) {
-            None => self.in_sphere_sos(v, qi),
+            None => self.in_sphere_sos(v, qi, q),
             Some(s) => {
                 let o = self.orient_with(v, s, q);
                 if o > 0.0 {
@@ -308,7 +248,7 @@ impl<'a> Kernel<'a> {
                     false
                 } else {
                     let f = self.t[t as usize].nb[s];
-                    self.in_sphere_sos(self.t[f as usize].v, qi)
+                    self.in_sphere_sos(self.t[f as usize].v, qi, q)
                 }
             }
         }
@@ -347,7 +287,7 @@ impl<'a> Kernel<'a> {
             }
         }
         (0..self.t.len() as u32)
-            .find(|&t| self.t[t as usize].v[0] != DEAD && self.conflicts(t, qi))
+            .find(|&t| self.t[t as usize].v[0] != DEAD && self.conflicts(t, qi, q))
             .unwrap_or(self.hint)
     }
 
@@ -367,15 +307,18 @@ impl<'a> Kernel<'a> {
     /// Inserts point `pi` (not a duplicate of an inserted point).
     pub fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
         let t0 = self.locate(pi);
-        if !self.conflicts(t0, pi) {
+        let q = self.pts[pi as usize];
+        if !self.conflicts(t0, pi, q) {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: located tet {t0} is not in conflict"
             )));
         }
         self.epoch = self.epoch.wrapping_add(2);
         if self.epoch < 2 {
-            // Wrapped around: clear stale marks so old values cannot alias the new epoch.
+            // Wrapped around: clear stale marks and links so old values cannot alias the new
+            // epoch.
             self.mark.iter_mut().for_each(|m| *m = 0);
+            self.table.iter_mut().for_each(|l| *l = NO_LINK);
             self.epoch = 2;
         }
         let ein = self.epoch;
@@ -393,7 +336,7 @@ impl<'a> Kernel<'a> {
                 if m == ein {
                     continue;
                 }
-                if m != eout && self.conflicts(u, pi) {
+                if m != eout && self.conflicts(u, pi, q) {
                     self.mark[u as usize] = ein;
                     self.stack.push(u);
                 } else {
@@ -405,14 +348,16 @@ impl<'a> Kernel<'a> {
 
         // One new tet per boundary face: the cavity tet with the face's opposite vertex replaced
         // by q (same side of the face, so the orientation stays positive).
-        self.new_tets.clear();
         // Each boundary face contributes 3 edge keys, each shared by exactly 2 faces.
         let need = (3 * self.boundary.len()).next_power_of_two().max(256);
         if self.table.len() < need {
-            self.table = vec![(EMPTY, 0, 0); need];
+            self.table = vec![NO_LINK; need];
         }
         let mask = self.table.len() - 1;
         let mut paired = 0usize;
+        let mut links = 0usize;
+        // The next hint: the last new finite tet, else the last new tet.
+        let (mut last_finite, mut last_new) = (None, None);
         for bi in 0..self.boundary.len() {
             let (t, k) = self.boundary[bi];
             let k = k as usize;
@@ -429,7 +374,6 @@ impl<'a> Kernel<'a> {
                 self.t[outer as usize].nb[j] = nt;
             }
             for &(j, s0, s1) in &NEW_FACES[k] {
-                let j = j as usize;
                 // Face opposite slot j contains q and the two vertices at the other slots.
                 let e = [w[s0 as usize], w[s1 as usize]];
                 let (a, b) = if e[0] < e[1] {
@@ -440,30 +384,33 @@ impl<'a> Kernel<'a> {
                 let key = (u64::from(a) << 32) | u64::from(b);
                 let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
                 loop {
-                    let (kk, ot, oj) = self.table[h];
-                    if kk == EMPTY {
-                        self.table[h] = (key, nt, j as u8);
-                        self.used.push(h as u32);
+                    let l = self.table[h];
+                    if l.stamp != ein {
+                        self.table[h] = Link {
+                            key,
+                            tet: nt,
+                            stamp: ein,
+                            slot: j,
+                        };
+                        links += 1;
                         break;
                     }
-                    if kk == key && ot != DEAD {
-                        self.t[nt as usize].nb[j] = ot;
-                        self.t[ot as usize].nb[oj as usize] = nt;
+                    if l.key == key && l.tet != DEAD {
+                        self.t[nt as usize].nb[j as usize] = l.tet;
+                        self.t[l.tet as usize].nb[l.slot as usize] = nt;
                         // Keep the key (probe chains stay intact) but mark it consumed.
-                        self.table[h].1 = DEAD;
+                        self.table[h].tet = DEAD;
                         paired += 1;
                         break;
                     }
                     h = (h + 1) & mask;
                 }
             }
-            self.new_tets.push(nt);
+            if !w.contains(&INF) {
+                last_finite = Some(nt);
+            }
+            last_new = Some(nt);
         }
-        for &h in &self.used {
-            self.table[h as usize] = (EMPTY, 0, 0);
-        }
-        let links = self.used.len();
-        self.used.clear();
         if 2 * paired != 3 * self.boundary.len() || links != paired {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: cavity boundary is not closed"
@@ -474,14 +421,7 @@ impl<'a> Kernel<'a> {
             self.t[t as usize].v = [DEAD; 4];
             self.free.push(t);
         }
-        self.hint = self
-            .new_tets
-            .iter()
-            .rev()
-            .copied()
-            .find(|&t| !self.t[t as usize].v.contains(&INF))
-            .or(self.new_tets.last().copied())
-            .unwrap_or(self.hint);
+        self.hint = last_finite.or(last_new).unwrap_or(self.hint);
         Ok(())
     }
 
@@ -491,103 +431,5 @@ impl<'a> Kernel<'a> {
             let v = &self.t[t as usize].v;
             v[0] != DEAD && !v.contains(&INF)
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn c(p: [f64; 3]) -> Coord3D<f64> {
-        c3(p)
-    }
-
-    /// The filtered predicate has the exact sign on random, near-cospherical and exactly
-    /// cospherical configurations, at several scales.
-    #[test]
-    fn filtered_insphere_has_the_exact_sign() {
-        let mut x = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut tested = 0;
-        for scale in [1e-30, 1e-3, 1.0, 1e4, 1e40] {
-            for k in 0..4000 {
-                // Points on the unit sphere (cospherical up to rounding), e perturbed by a tiny
-                // radial amount for k % 3 == 1, exactly on a lattice sphere for k % 3 == 2.
-                let mut pts = [[0.0f64; 3]; 5];
-                for p in pts.iter_mut() {
-                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
-                    let s = (1.0 - u * u).sqrt();
-                    *p = [
-                        scale * s * libm::cos(v),
-                        scale * s * libm::sin(v),
-                        scale * u,
-                    ];
-                }
-                if k % 3 == 1 {
-                    let f = 1.0 + (next() - 0.5) * 1e-14;
-                    pts[4] = pts[4].map(|x| x * f);
-                } else if k % 3 == 2 {
-                    pts = [
-                        [1.0, 0.0, 0.0],
-                        [0.0, 1.0, 0.0],
-                        [0.0, 0.0, 1.0],
-                        [-1.0, 0.0, 0.0],
-                        [0.0, -1.0, 0.0],
-                    ];
-                    pts = pts.map(|p| p.map(|x| x * scale));
-                }
-                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
-                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
-                assert_eq!(
-                    exact.signum() as i32 * i32::from(exact != 0.0),
-                    fast.signum() as i32 * i32::from(fast != 0.0)
-                );
-                tested += 1;
-            }
-        }
-        assert_eq!(tested, 20_000);
-    }
-
-    /// The squared static bound is used only while the largest lift is in [1e-50, 1e50]; near
-    /// both ends of that range (coordinates around 1e±25) the sign must still be exact.
-    #[test]
-    fn filtered_insphere_is_exact_near_the_range_limits() {
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for scale in [3e-26, 1e-25, 1e-24, 1e24, 1e25, 3e25] {
-            for k in 0..2000 {
-                let mut pts = [[0.0f64; 3]; 5];
-                for p in pts.iter_mut() {
-                    let (u, v) = (next() * 2.0 - 1.0, next() * std::f64::consts::TAU);
-                    let s = (1.0 - u * u).sqrt();
-                    *p = [
-                        scale * s * libm::cos(v),
-                        scale * s * libm::sin(v),
-                        scale * u,
-                    ];
-                }
-                if k % 2 == 1 {
-                    let f = 1.0 + (next() - 0.5) * 1e-13;
-                    pts[4] = pts[4].map(|x| x * f);
-                }
-                let exact = insphere(c(pts[0]), c(pts[1]), c(pts[2]), c(pts[3]), c(pts[4]));
-                let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
-                assert_eq!(
-                    exact.signum() as i32 * i32::from(exact != 0.0),
-                    fast.signum() as i32 * i32::from(fast != 0.0),
-                    "scale {scale:e}, case {k}"
-                );
-            }
-        }
     }
 }

@@ -4,16 +4,24 @@
 //! set of cells, never on the kernel's internal slot reuse.
 
 use super::kernel::Kernel;
+use super::predicates::c3;
 use super::{DelaunayError, Triangulation, NONE};
-use robust::{insphere, orient3d, Coord3D};
+use robust::{insphere, orient3d};
 
-#[inline(always)]
-fn c3(p: [f64; 3]) -> Coord3D<f64> {
-    Coord3D {
-        x: p[0],
-        y: p[1],
-        z: p[2],
+/// Sorts `v` in place, applying the same swaps to `nb`, and returns whether an odd number of
+/// swaps was needed.
+fn sort4_parity_with(v: &mut [u32; 4], nb: &mut [u32; 4]) -> bool {
+    let mut odd = false;
+    for i in 1..4 {
+        let mut j = i;
+        while j > 0 && v[j - 1] > v[j] {
+            v.swap(j - 1, j);
+            nb.swap(j - 1, j);
+            odd = !odd;
+            j -= 1;
+        }
     }
+    odd
 }
 
 /// Sorts `v` in place and returns whether an odd number of swaps was needed.
@@ -35,74 +43,62 @@ const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [
 
 pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation, DelaunayError> {
     let n = pts.len() as u32;
-    // 1. Canonical cells: sorted vertex tuple as key (packed into a u128 so the sort compares
-    //    integers); the stored tuple keeps the positive orientation.
-    //    Counting sort on the lowest vertex, then a short insertion sort per bucket (about six
-    //    cells share a lowest vertex): linear time instead of one large comparison sort.
-    let mut keyed: Vec<(u128, u32)> = k
-        .finite_tets()
-        .map(|t| {
-            let mut s = k.t[t as usize].v;
-            let _ = sort4_parity(&mut s);
-            let key = (u128::from(s[0]) << 96)
-                | (u128::from(s[1]) << 64)
-                | (u128::from(s[2]) << 32)
-                | u128::from(s[3]);
-            (key, t)
-        })
-        .collect();
-    {
-        let mut start = vec![0u32; n as usize + 1];
-        for &(key, _) in &keyed {
-            start[(key >> 96) as usize + 1] += 1;
-        }
-        for i in 0..n as usize {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut bucketed = vec![(0u128, 0u32); keyed.len()];
-        for &(key, t) in &keyed {
-            let slot = &mut fill[(key >> 96) as usize];
-            bucketed[*slot as usize] = (key, t);
-            *slot += 1;
-        }
-        for a in 0..n as usize {
-            let bucket = &mut bucketed[start[a] as usize..start[a + 1] as usize];
-            for i in 1..bucket.len() {
-                let x = bucket[i];
-                let mut j = i;
-                while j > 0 && bucket[j - 1].0 > x.0 {
-                    bucket[j] = bucket[j - 1];
-                    j -= 1;
-                }
-                bucket[j] = x;
-            }
-        }
-        keyed = bucketed;
+    // 1. Canonical cells: sorted vertex tuple as key; the stored tuple keeps the positive
+    //    orientation. Counting sort on the lowest vertex (counted from the minimum alone), then
+    //    a short insertion sort per bucket (about six cells share a lowest vertex) on the other
+    //    three, packed as (v1 << 32 | v2, v3): linear time instead of one large comparison sort.
+    let mut start = vec![0u32; n as usize + 1];
+    for t in k.finite_tets() {
+        let v = k.t[t as usize].v;
+        start[v[0].min(v[1]).min(v[2].min(v[3])) as usize + 1] += 1;
     }
+    for i in 0..n as usize {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut keyed = vec![(0u64, 0u32, 0u32); start[n as usize] as usize];
+    for t in k.finite_tets() {
+        let mut s = k.t[t as usize].v;
+        let _ = sort4_parity(&mut s);
+        let slot = &mut fill[s[0] as usize];
+        keyed[*slot as usize] = ((u64::from(s[1]) << 32) | u64::from(s[2]), s[3], t);
+        *slot += 1;
+    }
+    drop(fill);
+    for a in 0..n as usize {
+        let bucket = &mut keyed[start[a] as usize..start[a + 1] as usize];
+        for i in 1..bucket.len() {
+            let x = bucket[i];
+            let mut j = i;
+            while j > 0 && (bucket[j - 1].0, bucket[j - 1].1) > (x.0, x.1) {
+                bucket[j] = bucket[j - 1];
+                j -= 1;
+            }
+            bucket[j] = x;
+        }
+    }
+    drop(start);
     let mut map = vec![NONE; k.t.len()];
     let mut cells = Vec::with_capacity(keyed.len());
-    for (c, &(_, t)) in keyed.iter().enumerate() {
+    // Kernel-numbered neighbours, permuted with the vertices (so no vertex search is needed to
+    // match them up), then remapped once `map` is complete; infinite tets map to NONE.
+    let mut cell_neighbors = Vec::with_capacity(keyed.len());
+    for (c, &(_, _, t)) in keyed.iter().enumerate() {
         map[t as usize] = c as u32;
         let mut w = k.t[t as usize].v;
-        if sort4_parity(&mut w) {
+        let mut nb = k.t[t as usize].nb;
+        if sort4_parity_with(&mut w, &mut nb) {
             w.swap(2, 3);
+            nb.swap(2, 3);
         }
         cells.push(w);
+        cell_neighbors.push(nb);
     }
     let nc = cells.len();
 
     // 2. Neighbours, remapped; infinite and dead tets map to NONE.
-    let mut cell_neighbors = vec![[NONE; 4]; nc];
-    for (c, &(_, t)) in keyed.iter().enumerate() {
-        let kv = k.t[t as usize].v;
-        for j in 0..4 {
-            let i = kv
-                .iter()
-                .position(|&x| x == cells[c][j])
-                .ok_or_else(|| DelaunayError::Internal("cell vertex lost in renumbering".into()))?;
-            cell_neighbors[c][j] = map[k.t[t as usize].nb[i] as usize];
-        }
+    for nb in cell_neighbors.iter_mut() {
+        *nb = nb.map(|u| map[u as usize]);
     }
     drop(map);
     for c in 0..nc {
@@ -141,10 +137,15 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     //    sorts instead of one large one. Faces come straight from the cells (each from its
     //    lower cell), edges from the cells around each vertex.
     let (faces, face_cells, cell_faces) = number_faces(n, &cells, &cell_neighbors)?;
+    // 5. Edges with their rings, per lowest vertex: the ring walks read the cells around a,
+    //    just read to enumerate its edges and so still in cache.
     let mut edges: Vec<[u32; 2]> = Vec::with_capacity(nc + n as usize);
-    let mut edge_first_cell: Vec<u32> = Vec::with_capacity(nc + n as usize);
-    let mut edge_count: Vec<u32> = Vec::with_capacity(nc + n as usize);
     let mut cell_edges = vec![[NONE; 6]; nc];
+    let mut edge_ring_offsets = Vec::with_capacity(nc + n as usize + 1);
+    let mut edge_ring = Vec::with_capacity(6 * nc);
+    let mut edge_on_hull = Vec::with_capacity(nc + n as usize);
+    let mut back: Vec<u32> = Vec::new();
+    edge_ring_offsets.push(0u32);
     // Unique edge partners b > a of the current vertex, with their first (lowest) cell and
     // cell count; `slot_of[b]` indexes that list while vertex `a` is processed (stamped by a).
     let mut ebuf: Vec<(u32, u32, u32)> = Vec::new();
@@ -168,69 +169,25 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
             }
         }
         insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
-        let first_edge = edges.len() as u32;
-        for (i, &(b, c, count)) in ebuf.iter().enumerate() {
+        for &(b, start, count) in &ebuf {
+            let ei = edges.len() as u32;
             edges.push([a, b]);
-            edge_first_cell.push(c);
-            edge_count.push(count);
-            slot_of[b as usize] = first_edge + i as u32;
+            let ring = Ring {
+                cells: &cells,
+                nbs: &cell_neighbors,
+                edge: (a, b),
+                id: ei,
+            };
+            let closed = ring.walk(
+                start,
+                count as usize,
+                &mut edge_ring,
+                &mut back,
+                &mut cell_edges,
+            )?;
+            edge_on_hull.push(!closed);
+            edge_ring_offsets.push(edge_ring.len() as u32);
         }
-        for &c in &vertex_cell_list[lo..hi] {
-            let w = cells[c as usize];
-            let ia = w.iter().position(|&x| x == a).unwrap_or(0);
-            for (ib, &b) in w.iter().enumerate() {
-                if b > a {
-                    cell_edges[c as usize][EDGE_OF_SLOTS[ia][ib] as usize] = slot_of[b as usize];
-                }
-            }
-        }
-    }
-
-    // 5. Ordered rings around each edge: walk forward from the lowest cell; if the walk leaves
-    //    the hull, the edge is on the hull and the chain is completed by walking backward.
-    let mut edge_ring_offsets = Vec::with_capacity(edges.len() + 1);
-    let mut edge_ring = Vec::with_capacity(6 * nc);
-    let mut edge_on_hull = vec![false; edges.len()];
-    let mut back: Vec<u32> = Vec::new();
-    edge_ring_offsets.push(0u32);
-    for (ei, &[a, b]) in edges.iter().enumerate() {
-        let count = edge_count[ei] as usize;
-        let start = edge_first_cell[ei];
-        let base = edge_ring.len();
-        let mut c = start;
-        let mut closed = false;
-        loop {
-            edge_ring.push(c);
-            let nx = step(&cells, &cell_neighbors, c, a, b, true);
-            if nx == start {
-                closed = true;
-                break;
-            }
-            if nx == NONE || edge_ring.len() - base > count {
-                break;
-            }
-            c = nx;
-        }
-        if !closed {
-            back.clear();
-            let mut c = step(&cells, &cell_neighbors, start, a, b, false);
-            while c != NONE && back.len() <= count {
-                back.push(c);
-                c = step(&cells, &cell_neighbors, c, a, b, false);
-            }
-            let fwd: Vec<u32> = edge_ring.drain(base..).collect();
-            edge_ring.extend(back.iter().rev());
-            edge_ring.extend(fwd);
-        }
-        let len = edge_ring.len() - base;
-        if len != count {
-            return Err(DelaunayError::Internal(format!(
-                "edge {:?}: ring has {len} cells, {count} expected",
-                [a, b]
-            )));
-        }
-        edge_on_hull[ei] = !closed;
-        edge_ring_offsets.push(edge_ring.len() as u32);
     }
 
     let mut vertex_on_hull = vec![false; n as usize];
@@ -347,21 +304,88 @@ fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
     }
 }
 
+/// The ring of cells around one edge.
+struct Ring<'a> {
+    cells: &'a [[u32; 4]],
+    nbs: &'a [[u32; 4]],
+    edge: (u32, u32),
+    /// The edge's id, written into `cell_edges` of every cell around it.
+    id: u32,
+}
+
+impl Ring<'_> {
+    /// Appends the ring to `ring` in rotation order: walk forward from `start` (the edge's
+    /// lowest cell); if the walk leaves the hull, the edge is on the hull and the chain is
+    /// completed by walking backward. Each cell around the edge is visited once, and the walk
+    /// knows the edge's local slots there, so it also fills `cell_edges`. Returns whether the
+    /// ring is closed; an error if it does not hold `count` cells.
+    fn walk(
+        &self,
+        start: u32,
+        count: usize,
+        ring: &mut Vec<u32>,
+        back: &mut Vec<u32>,
+        cell_edges: &mut [[u32; 6]],
+    ) -> Result<bool, DelaunayError> {
+        let (a, b) = self.edge;
+        let base = ring.len();
+        let mut c = start;
+        let mut closed = false;
+        loop {
+            ring.push(c);
+            let (nx, le) = step(self.cells, self.nbs, c, a, b, true);
+            cell_edges[c as usize][le as usize] = self.id;
+            if nx == start {
+                closed = true;
+                break;
+            }
+            if nx == NONE || ring.len() - base > count {
+                break;
+            }
+            c = nx;
+        }
+        if !closed {
+            back.clear();
+            let mut c = step(self.cells, self.nbs, start, a, b, false).0;
+            while c != NONE && back.len() <= count {
+                back.push(c);
+                let (nx, le) = step(self.cells, self.nbs, c, a, b, false);
+                cell_edges[c as usize][le as usize] = self.id;
+                c = nx;
+            }
+            let fwd: Vec<u32> = ring.drain(base..).collect();
+            ring.extend(back.iter().rev());
+            ring.extend(fwd);
+        }
+        let len = ring.len() - base;
+        if len != count {
+            return Err(DelaunayError::Internal(format!(
+                "edge {:?}: ring has {len} cells, {count} expected",
+                [a, b]
+            )));
+        }
+        Ok(closed)
+    }
+}
+
 /// Next (`forward`) or previous cell around edge (a, b) from cell `c`.
 ///
 /// With the other two vertices x, y named so that (a, b, x, y) is an even permutation of the
 /// positive stored tuple, `orient3d(a, b, x, y) > 0`, i.e. (b−a)·(x⊥ × y⊥) < 0: turning from y to
 /// x is right-handed about a → b. Forward therefore crosses the face (a, b, x), opposite y.
-fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: bool) -> u32 {
+///
+/// Also returns the local edge index of (a, b) in cell `c` (`LOCAL_EDGES` order).
+fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: bool) -> (u32, u8) {
     let w = cells[c as usize];
     let ia = w.iter().position(|&v| v == a).unwrap_or(0);
     let ib = w.iter().position(|&v| v == b).unwrap_or(1);
     let (ix, iy) = RING_SLOTS[ia][ib];
-    if forward {
+    let next = if forward {
         nbs[c as usize][iy as usize]
     } else {
         nbs[c as usize][ix as usize]
-    }
+    };
+    (next, EDGE_OF_SLOTS[ia][ib])
 }
 
 /// `RING_SLOTS[ia][ib] = (ix, iy)`: the other two slots ordered so that (ia, ib, ix, iy) is an
