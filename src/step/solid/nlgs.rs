@@ -32,7 +32,7 @@ pub fn prepare(world: &mut World, sp: &SolverParams, ws: &mut SolidWorkspace) {
     match sp.order {
         SweepOrder::Sorted => {}
         SweepOrder::Random => crate::world::rng_shuffle(&mut world.rng.solver, &mut ws.order),
-        SweepOrder::Coloured => colour_order(world.particles.len(), ws),
+        SweepOrder::Coloured => colour_order(&world.particles.pos, ws),
         SweepOrder::RandomGrains => grain_order(world, ws),
     }
     // Warm start: merge-join the previous step's sorted impulses into the sorted contacts.
@@ -148,8 +148,9 @@ fn grain_order(world: &mut World, ws: &mut SolidWorkspace) {
 /// a wall, and any that find no free colour, form a last group swept sequentially. Colours in
 /// order, key order within; `colour_start` gets the group boundaries (C + 2 entries: colour c
 /// is `colour_start[c]..colour_start[c+1]`, the sequential group `colour_start[C]..nc`).
-fn colour_order(n_particles: usize, ws: &mut SolidWorkspace) {
+fn colour_order(pos: &[crate::math::Vec3], ws: &mut SolidWorkspace) {
     const SEQUENTIAL: u16 = 64;
+    let n_particles = pos.len();
     ws.colour_mask.clear();
     ws.colour_mask.resize(n_particles, 0);
     ws.colour_of.clear();
@@ -193,6 +194,19 @@ fn colour_order(n_particles: usize, ws: &mut SolidWorkspace) {
         next[g] += 1;
     }
     ws.grain_perm = next;
+    // Within a colour, contacts by the x of their first grain (ties by key): the order does
+    // not change a colour's result, and contiguous chunks then become slabs, so each sweep
+    // thread keeps touching mostly its own grains from colour to colour (no cache-line
+    // ping-pong between cores). Independent of the thread count, so results stay identical.
+    let keys = &ws.keys;
+    for c in 0..colours as usize {
+        let (s, e) = (start[c] as usize, start[c + 1] as usize);
+        ws.order[s..e].sort_unstable_by(|&i, &j| {
+            let xi = pos[split_key(keys[i as usize]).0 as usize].x;
+            let xj = pos[split_key(keys[j as usize]).0 as usize].x;
+            xi.total_cmp(&xj).then(i.cmp(&j))
+        });
+    }
 }
 
 /// Sweeps until converged or `max_sweeps`.
