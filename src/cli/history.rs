@@ -59,10 +59,13 @@ pub fn history(log: &EventLog, id: u64, strain: &[(u64, f64)]) -> Result<Vec<Row
     let set = lineage(log, id);
     let mut rows = Vec::new();
     for r in &log.records {
+        // The first series row after the event's step: ε_A is measured from the start of the
+        // current phase, and the last row before a phase's first step belongs to the previous
+        // phase (its strain, not this one's).
         let eps_a = strain
             .iter()
-            .rev()
-            .find(|(s, _)| *s <= r.step + 1)
+            .find(|(s, _)| *s > r.step)
+            .or(strain.last())
             .map(|x| x.1);
         for &sid in &set {
             let row = |alive, volume, pressure: f64, b, m, f| Row {
