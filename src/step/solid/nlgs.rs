@@ -239,14 +239,19 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
     }
 }
 
-/// Convergence test of a measured sweep with sums (Σ|ΔP|, max|ΔP|, Σ|P|, loaded contacts):
-/// fills the report's residuals and says whether to stop.
+/// Convergence test of a measured sweep: fills the report's residuals and says whether to stop.
 pub(super) fn judge(
     sp: &SolverParams,
     report: &mut SolveReport,
-    (sum_dp, max_dp, sum_p, loaded): (f64, f64, f64, u32),
+    sums: Sums,
     trace: &mut Option<Vec<(u32, f64, f64)>>,
 ) -> bool {
+    let Sums {
+        sum_dp,
+        max_dp,
+        sum_p,
+        loaded,
+    } = sums;
     report.residual = if sum_p > 0.0 { sum_dp / sum_p } else { 0.0 };
     let mean = if loaded > 0 {
         sum_p / loaded as f64
@@ -289,28 +294,41 @@ pub(super) fn norm(a: [f64; 3]) -> f64 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
-/// One Gauss–Seidel sweep. With `MEASURE`, also returns Σ|ΔP|, max|ΔP|, Σ|P| and the number
-/// of loaded contacts (the square roots are only paid on check sweeps).
+/// The convergence sums of one measured sweep: Σ|ΔP|, max|ΔP|, Σ|P| and the number of loaded
+/// contacts. Added in row order by both the sequential and the parallel sweep, which is what
+/// makes their results bit-identical.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Sums {
+    sum_dp: f64,
+    max_dp: f64,
+    sum_p: f64,
+    loaded: u32,
+}
+
+impl Sums {
+    #[inline(always)]
+    pub(super) fn add(&mut self, d: f64, pm: f64) {
+        self.sum_dp += d;
+        self.max_dp = self.max_dp.max(d);
+        self.sum_p += pm;
+        if pm > 0.0 {
+            self.loaded += 1;
+        }
+    }
+}
+
+/// One Gauss–Seidel sweep. With `MEASURE`, also returns its convergence sums (the square
+/// roots are only paid on check sweeps).
 #[inline(never)]
-fn sweep<const MEASURE: bool>(
-    rows: &mut [Row],
-    bodies: &mut [super::Body],
-    relax: f64,
-) -> (f64, f64, f64, u32) {
-    let (mut sum_dp, mut max_dp, mut sum_p, mut loaded) = (0.0f64, 0.0f64, 0.0f64, 0u32);
+fn sweep<const MEASURE: bool>(rows: &mut [Row], bodies: &mut [super::Body], relax: f64) -> Sums {
+    let mut sums = Sums::default();
     for r in rows.iter_mut() {
         let (ia, ib) = (r.a as usize, r.b as usize);
         let (ba, bb) = two_mut(bodies, ia, ib);
         let (dp, new) = update(r, ba, bb, relax);
         if MEASURE {
-            let (d, pm) = (norm(dp), norm(new));
-            sum_dp += d;
-            max_dp = max_dp.max(d);
-            sum_p += pm;
-            if pm > 0.0 {
-                loaded += 1;
-            }
+            sums.add(norm(dp), norm(new));
         }
     }
-    (sum_dp, max_dp, sum_p, loaded)
+    sums
 }

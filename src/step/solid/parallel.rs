@@ -8,7 +8,7 @@
 //! convergence sums, the only order-dependent arithmetic, are taken afterwards over a per-row
 //! buffer in row order, which is the order of the sequential sweep's running sums.
 
-use super::nlgs::{judge, norm, update, SolveReport};
+use super::nlgs::{judge, norm, update, SolveReport, Sums};
 use super::{Body, Row, SolidWorkspace};
 use crate::params::SolverParams;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
@@ -164,15 +164,10 @@ unsafe fn visit_range(sh: &Shared, lo: usize, hi: usize, relax: f64, measuring: 
 }
 
 /// The convergence sums in row order (the sequential sweep's order of accumulation).
-fn reduce(m: &[[f64; 2]]) -> (f64, f64, f64, u32) {
-    let (mut sum_dp, mut max_dp, mut sum_p, mut loaded) = (0.0f64, 0.0f64, 0.0f64, 0u32);
+fn reduce(m: &[[f64; 2]]) -> Sums {
+    let mut sums = Sums::default();
     for &[d, pm] in m {
-        sum_dp += d;
-        max_dp = max_dp.max(d);
-        sum_p += pm;
-        if pm > 0.0 {
-            loaded += 1;
-        }
+        sums.add(d, pm);
     }
-    (sum_dp, max_dp, sum_p, loaded)
+    sums
 }
