@@ -6,45 +6,21 @@
 //! steps for each sweep order. Prints contacts, sweeps per step, ns per contact update (NLGS time
 //! divided by sweeps × contacts) and steps per second, with the inputs.
 
+mod common;
+
 use std::time::Instant;
 use wetgran::params::SweepOrder;
 use wetgran::scenario::{build_world, Scenario};
 use wetgran::step::{step, Workspace};
 
-fn scenario(n: u32, phi: f64, order: &str) -> String {
-    let l = (n as f64 * 4.0 / 3.0 * std::f64::consts::PI / phi).cbrt();
-    let m = 2000.0 * 4.0 / 3.0 * std::f64::consts::PI;
-    let mut s = format!(
-        r#"name = "bench-dense"
-seed = 3
-dt = 0.005
-[material]
-friction = 0.3
-[solver]
-tolerance = 1e-5
-max_norm_tolerance = 1e-3
-max_sweeps = 5000
-order = "{order}"
-[walls.box]
-min = [0.0, 0.0, 0.0]
-max = [{l}, {l}, {l}]
-[particles]
-kind = "dense"
-count = {n}
-radius = 1.0
-radius_spread = 0.05
-min = [0.0, 0.0, 0.0]
-max = [{l}, {l}, {l}]
-overlap_tolerance = 1e-4
-[[phases]]
-name = "confine"
-stop = {{ max_steps = 1000000 }}
-"#
-    );
-    for w in ["x_min", "x_max", "y_min", "y_max", "z_min", "z_max"] {
-        s += &format!("walls.{w} = {{ control = \"stress\", stress = 20.0, mass = {m} }}\n");
-    }
-    s
+fn scenario(n: u32, phi: f64) -> String {
+    common::dense_confined(
+        "bench-dense",
+        n,
+        phi,
+        "tolerance = 1e-5\nmax_norm_tolerance = 1e-3\nmax_sweeps = 5000",
+        "",
+    )
 }
 
 fn main() {
@@ -55,7 +31,7 @@ fn main() {
     let phi = 0.55;
     println!("# cd_sweep: N = {n}, phi0 = {phi}, mu = 0.3, sigma = 20, dt = 0.005, tol = 1e-5 (L1) / 1e-3 (max), {warmup} warm-up steps, {steps} timed steps per order");
     let t = Instant::now();
-    let sc = Scenario::parse(&scenario(n, phi, "random"), "bench").unwrap();
+    let sc = Scenario::parse(&scenario(n, phi), "bench").unwrap();
     let world0 = build_world(&sc).unwrap();
     println!(
         "packing: {} grains by overlap relaxation in {:.2} s",

@@ -8,7 +8,9 @@
 //! digests must agree. Prints the logging overhead as a fraction of step time, the log and
 //! checkpoint sizes, the keyframe load time, and for a range of keyframe intervals the archive
 //! size per 1000 steps and the replay time (load + steps from the keyframe + the event's step
-//! twice), modelled from these measured costs. `-- scenario N` prints the scenario instead. `-- scenario N` prints the scenario instead.
+//! twice), modelled from these measured costs. `-- scenario N` prints the scenario instead.
+
+mod common;
 
 use std::io::Write;
 use std::time::{Duration, Instant};
@@ -18,42 +20,13 @@ use wetgran::scenario::{build_world, Scenario};
 use wetgran::step::{step, Workspace};
 
 fn scenario(n: u32) -> String {
-    let phi = 0.55;
-    let l = (n as f64 * 4.0 / 3.0 * std::f64::consts::PI / phi).cbrt();
-    let m = 2000.0 * 4.0 / 3.0 * std::f64::consts::PI;
-    let mut s = format!(
-        r#"name = "bench-events"
-seed = 3
-dt = 0.005
-[material]
-friction = 0.3
-[solver]
-tolerance = 1e-4
-max_norm_tolerance = 1e-2
-max_sweeps = 2000
-[walls.box]
-min = [0.0, 0.0, 0.0]
-max = [{l}, {l}, {l}]
-[particles]
-kind = "dense"
-count = {n}
-radius = 1.0
-radius_spread = 0.05
-min = [0.0, 0.0, 0.0]
-max = [{l}, {l}, {l}]
-overlap_tolerance = 1e-4
-[liquid]
-film_volume = 0.001
-formation_gap = 0.02
-[[phases]]
-name = "confine"
-stop = {{ max_steps = 1000000 }}
-"#
-    );
-    for w in ["x_min", "x_max", "y_min", "y_max", "z_min", "z_max"] {
-        s += &format!("walls.{w} = {{ control = \"stress\", stress = 20.0, mass = {m} }}\n");
-    }
-    s
+    common::dense_confined(
+        "bench-events",
+        n,
+        0.55,
+        "tolerance = 1e-4\nmax_norm_tolerance = 1e-2\nmax_sweeps = 2000",
+        "[liquid]\nfilm_volume = 0.001\nformation_gap = 0.02",
+    )
 }
 
 struct Pass {
