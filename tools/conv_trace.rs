@@ -25,14 +25,7 @@ fn main() -> anyhow::Result<()> {
         Some(a) if !budget => a.parse()?,
         _ => 0,
     };
-    let ck = wetgran::io::checkpoint::load(Path::new(&args[2]))?;
-    let mut world = wetgran::scenario::build_world(&sc)?;
-    world.particles = ck.world.particles;
-    world.contacts = ck.world.contacts;
-    for (w, old) in world.walls.iter_mut().zip(ck.world.walls) {
-        w.offset = old.offset;
-        w.normal = old.normal;
-    }
+    let mut world = wetgran::run::packing_world(&sc, Path::new(&args[2]))?;
     let params = sc.params();
     let mut ws = Workspace::default();
     let mut sweeps = Vec::new();

@@ -117,25 +117,7 @@ impl Runner {
     /// gravity and random streams start afresh from the scenario. With rigid grains and no
     /// cohesion the problem is scale-free in stress, so one packing serves every σ3.
     pub fn from_packing(scenario: Scenario, ckpt: &Path, out: &Path) -> Result<Runner, RunError> {
-        let ck = checkpoint::load(ckpt)?;
-        let mut world = crate::scenario::build_world(&scenario)?;
-        let names = |w: &World| w.walls.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
-        if names(&world) != names(&ck.world) {
-            return Err(RunError::Io {
-                path: ckpt.display().to_string(),
-                source: std::io::Error::other(format!(
-                    "the packing's walls {:?} differ from the scenario's {:?}",
-                    names(&ck.world),
-                    names(&world)
-                )),
-            });
-        }
-        world.particles = ck.world.particles;
-        world.contacts = ck.world.contacts;
-        for (w, old) in world.walls.iter_mut().zip(ck.world.walls) {
-            w.offset = old.offset;
-            w.normal = old.normal;
-        }
+        let world = packing_world(&scenario, ckpt)?;
         Self::with_world(scenario, world, out)
     }
 
@@ -604,4 +586,29 @@ fn progress_bar(enabled: bool, total: u64) -> Option<indicatif::ProgressBar> {
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     Some(b)
+}
+
+/// The scenario's initial world with the grains, contacts and wall positions of a prepared
+/// packing (a checkpoint): what `run --from` starts from.
+pub fn packing_world(scenario: &Scenario, ckpt: &Path) -> Result<World, RunError> {
+    let ck = checkpoint::load(ckpt)?;
+    let mut world = crate::scenario::build_world(scenario)?;
+    let names = |w: &World| w.walls.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
+    if names(&world) != names(&ck.world) {
+        return Err(RunError::Io {
+            path: ckpt.display().to_string(),
+            source: std::io::Error::other(format!(
+                "the packing's walls {:?} differ from the scenario's {:?}",
+                names(&ck.world),
+                names(&world)
+            )),
+        });
+    }
+    world.particles = ck.world.particles;
+    world.contacts = ck.world.contacts;
+    for (w, old) in world.walls.iter_mut().zip(ck.world.walls) {
+        w.offset = old.offset;
+        w.normal = old.normal;
+    }
+    Ok(world)
 }
