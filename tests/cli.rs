@@ -122,3 +122,70 @@ fn errors_are_one_line_and_non_zero() {
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
     assert!(err.contains("coloured") && err.contains("random"), "{err}");
 }
+
+/// `run --from PACKING` starts from the packing's grains, contacts and wall positions (here the
+/// end of one run continues under the same scenario: its step-0 state holds the packing's
+/// positions exactly), and a packing with other walls is refused with a one-line error.
+#[test]
+fn run_from_a_packing() {
+    let dir = temp_dir("cli-from");
+    let sc = dir.join("s.toml");
+    std::fs::write(&sc, SMALL_POUR).unwrap();
+    let first = dir.join("first");
+    let (ok, _, err) = wetgran(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        first.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let packing = first.join("checkpoints/final.wgc");
+    let scenario = wetgran::scenario::Scenario::load(&sc).unwrap();
+    let w = wetgran::run::packing_world(&scenario, &packing).unwrap();
+    let ck = wetgran::io::checkpoint::load(&packing).unwrap().world;
+    assert_eq!(w.particles.pos, ck.particles.pos);
+    assert_eq!(w.contacts.keys, ck.contacts.keys);
+    assert_eq!(w.clock.step, 0);
+    for (a, b) in w.walls.iter().zip(&ck.walls) {
+        assert_eq!(a.offset, b.offset);
+    }
+    let second = dir.join("second");
+    let (ok, _, err) = wetgran(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--from",
+        packing.to_str().unwrap(),
+        "--out",
+        second.to_str().unwrap(),
+        "--quiet",
+        "--until-step",
+        "5",
+    ]);
+    assert!(ok, "{err}");
+    // A scenario with one plane instead of the box has other walls.
+    let planes = dir.join("planes.toml");
+    std::fs::write(
+        &planes,
+        SMALL_POUR
+            .replace(
+                "[walls.box]\nmin = [0.0, 0.0, 0.0]\nmax = [6.0, 6.0, 20.0]",
+                "[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0",
+            )
+            .replace(
+                "walls.z_max = { control = \"stress\", stress = 2.0, mass = 100.0 }\n",
+                "",
+            ),
+    )
+    .unwrap();
+    let (ok, _, err) = wetgran(&[
+        "run",
+        planes.to_str().unwrap(),
+        "--from",
+        packing.to_str().unwrap(),
+        "--out",
+        dir.join("third").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    assert!(err.contains("walls") && err.contains("floor"), "{err}");
+}
