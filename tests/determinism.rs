@@ -139,9 +139,18 @@ fn resume_with_a_pore_network_is_byte_identical() {
 /// step, and hits the sweep cap often enough that the convergence sums decide the sweep count.
 #[test]
 fn thread_count_does_not_change_the_state() {
-    let toml = SMALL_POUR.replace("max_sweeps = 300", "max_sweeps = 300\norder = \"coloured\"");
+    for accel in ["none", "nesterov"] {
+        let toml = SMALL_POUR.replace(
+            "max_sweeps = 300",
+            &format!("max_sweeps = 300\norder = \"coloured\"\nacceleration = \"{accel}\""),
+        );
+        threads_agree(&toml, accel);
+    }
+}
+
+fn threads_agree(toml: &str, label: &str) {
     let run = |threads: u32| {
-        let (mut w, mut p, mut ws) = setup(&toml);
+        let (mut w, mut p, mut ws) = setup(toml);
         p.threads = threads;
         let mut out = Vec::new();
         let mut sweeps = 0u64;
@@ -155,13 +164,13 @@ fn thread_count_does_not_change_the_state() {
     let (one, sweeps) = run(1);
     assert!(
         sweeps > 2000,
-        "the solve must do real work ({sweeps} sweeps)"
+        "{label}: the solve must do real work ({sweeps} sweeps)"
     );
     for t in [2, 3] {
         let (other, s) = run(t);
-        assert_eq!(s, sweeps, "{t} threads: sweep count");
+        assert_eq!(s, sweeps, "{label}, {t} threads: sweep count");
         for (k, (a, b)) in one.iter().zip(&other).enumerate() {
-            assert_eq!(a, b, "{t} threads differ from 1 at step {}", k + 1);
+            assert_eq!(a, b, "{label}: {t} threads differ from 1 at step {}", k + 1);
         }
     }
 }

@@ -6,7 +6,8 @@
 //!
 //! With `TRACE_EVERY = budget`, after STEPS steps it instead repeats the next step from the
 //! same state with fixed budgets of K sweeps and prints the error of each wall force and of
-//! the contact impulses against a 30 000-sweep solve (how much a budget K buys in one step).
+//! the contact impulses against a 30 000-sweep solve (how much a budget K buys in one step);
+//! `budget:none` / `budget:nesterov` choose the acceleration of those solves.
 
 use std::path::Path;
 use wetgran::scenario::Scenario;
@@ -20,7 +21,14 @@ fn main() -> anyhow::Result<()> {
     );
     let sc = Scenario::load(Path::new(&args[1]))?;
     let steps: u64 = args[3].parse()?;
-    let budget = args.get(4).is_some_and(|a| a == "budget");
+    // `budget` or `budget:none` / `budget:nesterov` (the budget solves then use that
+    // acceleration, the STEPS before them the scenario's).
+    let budget = args.get(4).is_some_and(|a| a.starts_with("budget"));
+    let accel = match args.get(4).map(String::as_str) {
+        Some("budget:none") => Some(wetgran::params::Acceleration::None),
+        Some("budget:nesterov") => Some(wetgran::params::Acceleration::Nesterov),
+        _ => None,
+    };
     let every: u64 = match args.get(4) {
         Some(a) if !budget => a.parse()?,
         _ => 0,
@@ -48,7 +56,11 @@ fn main() -> anyhow::Result<()> {
         }
     }
     if budget {
-        return budget_errors(&world, &params);
+        let mut p = params.clone();
+        if let Some(a) = accel {
+            p.solver.acceleration = a;
+        }
+        return budget_errors(&world, &p);
     }
     sweeps.sort_unstable();
     let n = sweeps.len();
@@ -94,7 +106,7 @@ fn budget_errors(
         .sum();
     println!("# reference wall forces {f_ref:.3?}");
     println!("K  max_wall_force_error/mean  L1_impulse_error/L1");
-    for k in [10u32, 30, 100, 300, 1000, 3000, 10_000] {
+    for k in [10u32, 30, 100, 200, 300, 500, 1000, 3000, 10_000] {
         let (f, keys, p) = solve(k)?;
         let fe = f
             .iter()

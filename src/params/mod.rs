@@ -21,6 +21,18 @@ pub enum SweepOrder {
     Sorted,
 }
 
+/// Acceleration of the NLGS fixed-point iteration (applied between sweeps).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Acceleration {
+    /// Plain (projected, optionally over-relaxed) Gauss–Seidel.
+    None,
+    /// Nesterov momentum on the impulses between sweeps, y = x_k + β_k (x_k − x_{k−1}) with
+    /// β_k = (k − 1)/(k + 2), projected onto each contact's admissible set (true Coulomb, the
+    /// sweep itself unchanged) and restarted (k = 1) whenever a sweep's L1 change grows.
+    Nesterov,
+}
+
 /// Contact Dynamics solver settings. The convergence norm and tolerance are explicit and are
 /// reported with every result (LMGC90 style).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,6 +50,8 @@ pub struct SolverParams {
     /// Relaxation ω of each local step before its projection, in (0, 2); 1 = plain NLGS,
     /// > 1 projected over-relaxation (PSOR), < 1 under-relaxation.
     pub relaxation: f64,
+    /// Momentum between sweeps (default none).
+    pub acceleration: Acceleration,
     /// Pairs with gap below this (plus the velocity term) enter the contact list.
     pub alert_distance: f64,
     /// Added to the alert distance: factor × (largest relative speed bound) × dt.
@@ -58,6 +72,7 @@ impl Default for SolverParams {
             max_sweeps: 2000,
             order: SweepOrder::Random,
             relaxation: 1.0,
+            acceleration: Acceleration::None,
             alert_distance: 0.02,
             alert_velocity_factor: 3.0,
             max_correction_speed: None,

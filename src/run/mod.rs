@@ -425,6 +425,8 @@ impl Runner {
                 "check_interval": sp.check_interval,
                 "max_sweeps": sp.max_sweeps,
                 "order": sp.order,
+                "relaxation": sp.relaxation,
+                "acceleration": sp.acceleration,
                 "total_sweeps": self.ws.total_sweeps,
                 "mean_sweeps_per_step": if steps > 0 { self.ws.total_sweeps as f64 / steps as f64 } else { 0.0 },
                 "unconverged_steps": self.ws.unconverged_steps,

@@ -7,7 +7,7 @@
 
 use super::local::{apply, relative_velocity, solve};
 use super::{Row, SolidWorkspace};
-use crate::params::{SolverParams, SweepOrder};
+use crate::params::{Acceleration, SolverParams, SweepOrder};
 use crate::world::{split_key, World};
 
 /// How the solve of one step ended.
@@ -220,6 +220,9 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
         report.converged = true;
         return report;
     }
+    if sp.acceleration == Acceleration::Nesterov {
+        return solve_nesterov(sp, ws, report);
+    }
     let check = sp.check_interval.max(1);
     let relax = sp.relaxation;
     let bodies = &mut ws.bodies;
@@ -235,6 +238,103 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
             }
         } else {
             sweep::<false>(rows, bodies, relax);
+        }
+    }
+}
+
+/// Sweeps with Nesterov momentum between them (see [`Acceleration::Nesterov`]). Every sweep is
+/// measured: its L1 change decides the restart.
+fn solve_nesterov(
+    sp: &SolverParams,
+    ws: &mut SolidWorkspace,
+    mut report: SolveReport,
+) -> SolveReport {
+    let check = sp.check_interval.max(1);
+    let relax = sp.relaxation;
+    let bodies = &mut ws.bodies;
+    let rows = &mut ws.rows;
+    let trace = &mut ws.trace;
+    let mut momentum = Momentum::start(rows, &mut ws.prev_p);
+    loop {
+        report.sweeps += 1;
+        let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
+        let sums = sweep::<true>(rows, bodies, relax);
+        if checking && judge(sp, &mut report, sums, trace) {
+            return report;
+        }
+        momentum.after_sweep(sums, rows, bodies);
+    }
+}
+
+/// The state of the Nesterov momentum across the sweeps of one solve: the previous sweep's
+/// impulses (row order), the momentum counter k, the previous sweep's L1 change.
+pub(super) struct Momentum<'a> {
+    prev: &'a mut Vec<[f64; 3]>,
+    k: u32,
+    last: f64,
+}
+
+impl<'a> Momentum<'a> {
+    pub(super) fn start(rows: &[Row], prev: &'a mut Vec<[f64; 3]>) -> Self {
+        prev.clear();
+        prev.extend(rows.iter().map(|r| r.p));
+        Momentum {
+            prev,
+            k: 1,
+            last: f64::INFINITY,
+        }
+    }
+
+    /// After a sweep with convergence sums `sums`: restart if its change grew, else step k,
+    /// then extrapolate.
+    pub(super) fn after_sweep(&mut self, sums: Sums, rows: &mut [Row], bodies: &mut [super::Body]) {
+        let change = sums.sum_dp;
+        self.k = if change > self.last { 1 } else { self.k + 1 };
+        self.last = change;
+        let beta = (self.k - 1) as f64 / (self.k + 2) as f64;
+        extrapolate(rows, bodies, self.prev, beta);
+    }
+}
+
+/// y = x + β (x − x_prev) per row, projected onto the row's admissible set (P̃_n ≥ 0,
+/// |P_t| ≤ μ P̃_n), applied to the bodies; `prev` becomes x.
+#[inline(never)]
+fn extrapolate(rows: &mut [Row], bodies: &mut [super::Body], prev: &mut [[f64; 3]], beta: f64) {
+    for (r, pp) in rows.iter_mut().zip(prev.iter_mut()) {
+        let x = r.p;
+        let old = *pp;
+        *pp = x;
+        if beta == 0.0 {
+            continue;
+        }
+        let mut y = [
+            x[0] + beta * (x[0] - old[0]),
+            x[1] + beta * (x[1] - old[1]),
+            x[2] + beta * (x[2] - old[2]),
+        ];
+        let n = r.n;
+        let yn = y[0] * n[0] + y[1] * n[1] + y[2] * n[2];
+        let pn_tilde = yn + r.coh;
+        if pn_tilde <= 0.0 {
+            y = [-r.coh * n[0], -r.coh * n[1], -r.coh * n[2]];
+        } else {
+            let t = [y[0] - yn * n[0], y[1] - yn * n[1], y[2] - yn * n[2]];
+            let t2 = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
+            let lim = r.mu * pn_tilde;
+            if t2 > lim * lim {
+                let sc = lim / t2.sqrt();
+                y = [
+                    yn * n[0] + sc * t[0],
+                    yn * n[1] + sc * t[1],
+                    yn * n[2] + sc * t[2],
+                ];
+            }
+        }
+        let dp = [y[0] - x[0], y[1] - x[1], y[2] - x[2]];
+        if dp != [0.0; 3] {
+            let (ba, bb) = two_mut(bodies, r.a as usize, r.b as usize);
+            apply(ba, bb, n, dp);
+            r.p = y;
         }
     }
 }

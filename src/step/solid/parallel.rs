@@ -8,9 +8,9 @@
 //! convergence sums, the only order-dependent arithmetic, are taken afterwards over a per-row
 //! buffer in row order, which is the order of the sequential sweep's running sums.
 
-use super::nlgs::{judge, norm, update, SolveReport, Sums};
+use super::nlgs::{judge, norm, update, Momentum, SolveReport, Sums};
 use super::{Body, Row, SolidWorkspace};
-use crate::params::SolverParams;
+use crate::params::{Acceleration, SolverParams};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// Raw views of the buffers the threads share. Safety: each row index and each body is
@@ -71,6 +71,7 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
     let colours = groups - 1;
     ws.measure.clear();
     ws.measure.resize(nc, [0.0; 2]);
+    let n_bodies = ws.bodies.len();
     let shared = Shared {
         rows: ws.rows.as_mut_ptr(),
         bodies: ws.bodies.as_mut_ptr(),
@@ -86,6 +87,11 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
     let check = sp.check_interval.max(1);
     let relax = sp.relaxation;
     let trace = &mut ws.trace;
+    // Nesterov: every sweep is measured (the restart needs its change) and thread 0
+    // extrapolates between sweeps while the others wait, in row order as the sequential
+    // solve does, so the bits stay those of the sequential solve.
+    let nesterov = sp.acceleration == Acceleration::Nesterov;
+    let mut momentum = nesterov.then(|| Momentum::start(&ws.rows, &mut ws.prev_p));
 
     // One thread's share of every sweep; thread 0 also sweeps the sequential group and judges.
     let work = |t: u32, measuring: bool| {
@@ -117,7 +123,8 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
                 let mut sweeps = 0u32;
                 loop {
                     sweeps += 1;
-                    let measuring = sweeps.is_multiple_of(check) || sweeps >= sp.max_sweeps;
+                    let measuring =
+                        nesterov || sweeps.is_multiple_of(check) || sweeps >= sp.max_sweeps;
                     work(t, measuring);
                     if measuring {
                         barrier.wait(); // thread 0 has judged
@@ -130,12 +137,27 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
         }
         loop {
             report.sweeps += 1;
-            let measuring = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
+            let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
+            let measuring = nesterov || checking;
             work(0, measuring);
             if measuring {
                 // SAFETY: every thread is past the sweep's last barrier; only thread 0 reads.
                 let m = unsafe { std::slice::from_raw_parts(shared.measure, nc) };
-                let done = judge(sp, &mut report, reduce(m), trace);
+                let sums = reduce(m);
+                let done = checking && judge(sp, &mut report, sums, trace);
+                if !done {
+                    if let Some(mo) = momentum.as_mut() {
+                        // SAFETY: the other threads wait at the barrier below; thread 0 alone
+                        // touches rows and bodies until then.
+                        let (rows, bodies) = unsafe {
+                            (
+                                std::slice::from_raw_parts_mut(shared.rows, nc),
+                                std::slice::from_raw_parts_mut(shared.bodies, n_bodies),
+                            )
+                        };
+                        mo.after_sweep(sums, rows, bodies);
+                    }
+                }
                 stop.store(done, Ordering::Release);
                 barrier.wait();
                 if done {
