@@ -3,13 +3,14 @@
 //! `cargo bench --bench cd_sweep [-- N STEPS THREADS]`: builds a dense random packing (overlap
 //! relaxation, φ ≈ 0.55) in a box of six walls, confines it at σ = 20 with stress-controlled
 //! walls (mass 2000 m_p) and μ = 0.3, lets the contact network form, then times warm-started
-//! steps for each sweep order. Prints contacts, sweeps per step, ns per contact update (NLGS time
-//! divided by sweeps × contacts) and steps per second, with the inputs.
+//! steps for each sweep order, plain and with Nesterov acceleration. Prints contacts, sweeps per
+//! step, ns per contact update (NLGS time divided by sweeps × contacts; a Nesterov sweep includes
+//! its extrapolation) and steps per second, with the inputs. Steps/s is the figure to compare.
 
 mod common;
 
 use std::time::Instant;
-use wetgran::params::SweepOrder;
+use wetgran::params::{Acceleration, SweepOrder};
 use wetgran::scenario::{build_world, Scenario};
 use wetgran::step::{step, Workspace};
 
@@ -54,16 +55,20 @@ fn main() {
         ws.stats.solve.sweeps
     );
     let threads: u32 = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(2);
-    println!("order         contacts  closed  sweeps/step  max_sweeps  unconverged  ns/contact-update  steps/s  nlgs_share");
-    for (order, th) in [
-        (SweepOrder::Random, 1),
-        (SweepOrder::RandomGrains, 1),
-        (SweepOrder::Coloured, 1),
-        (SweepOrder::Coloured, threads),
-        (SweepOrder::Sorted, 1),
+    println!("order              contacts  closed  sweeps/step  max_sweeps  unconverged  ns/contact-update  steps/s  nlgs_share");
+    let (plain, nesterov) = (Acceleration::None, Acceleration::Nesterov);
+    for (order, th, accel) in [
+        (SweepOrder::Random, 1, plain),
+        (SweepOrder::RandomGrains, 1, plain),
+        (SweepOrder::Coloured, 1, plain),
+        (SweepOrder::Coloured, threads, plain),
+        (SweepOrder::Sorted, 1, plain),
+        (SweepOrder::Random, 1, nesterov),
+        (SweepOrder::Coloured, threads, nesterov),
     ] {
         let mut p = params.clone();
         p.solver.order = order;
+        p.solver.acceleration = accel;
         p.threads = th;
         let mut w = world.clone();
         let mut ws = Workspace::default();
@@ -82,8 +87,11 @@ fn main() {
         let wall = t.elapsed().as_secs_f64();
         let nlgs = ws.timers.nlgs.as_secs_f64();
         println!(
-            "{:<13} {:>8} {:>7} {:>12.1} {:>11} {:>12} {:>18.1} {:>8.2} {:>10.2}",
-            format!("{order:?}/{th}"),
+            "{:<18} {:>8} {:>7} {:>12.1} {:>11} {:>12} {:>18.1} {:>8.2} {:>10.2}",
+            format!(
+                "{order:?}/{th}{}",
+                if accel == nesterov { "/nesterov" } else { "" }
+            ),
             contacts / steps,
             ws.stats.solid.closed,
             sweeps as f64 / steps as f64,

@@ -94,6 +94,17 @@ fn semantic_errors_are_refused() {
     assert!(e.contains("random placement needs"), "{e}");
     let order = GOOD.replace("tolerance = 1e-5", "order = \"spiral\"");
     assert!(err(&order).to_string().contains("spiral"));
+    let accel = GOOD.replace("tolerance = 1e-5", "acceleration = \"anderson\"");
+    assert!(err(&accel).to_string().contains("anderson"));
+    let rate = GOOD.replace(
+        "stop = { max_steps = 10 }\n\n[[phases]]",
+        "stop = { max_steps = 10, solid_fraction_rate = 1e-4 }\n\n[[phases]]",
+    );
+    let e = err(&rate).to_string();
+    assert!(
+        e.contains("phases[0].stop.solid_fraction_rate") && e.contains("needs [walls.box]"),
+        "{e}"
+    );
 }
 
 /// Every scenario shipped in scenarios/ parses, validates and builds its initial world.

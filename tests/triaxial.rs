@@ -131,6 +131,48 @@ fn compaction_scales_with_stress() {
     }
 }
 
+/// The "solid fraction stable" stop: φ̇ from the walls equals the exact derivative of
+/// φ = V_s/(L_x L_y L_z) for walls at known speeds, and a compaction stopped by it ends early
+/// with |φ̇| below the threshold.
+#[test]
+fn solid_fraction_rate_stop() {
+    use wetgran::scenario::phases::solid_fraction_rate;
+    // Velocity walls: L_a(t) = L_a0 − (v_lo + v_hi) t, so φ̇/φ = Σ_a (v_lo + v_hi)/L_a.
+    let moving = small()
+        .replace("max_steps = 2500, min_steps = 300", "max_steps = 3")
+        .replace(
+            "control = \"stress\", stress = 20.0, mass = 8377.58",
+            "control = \"velocity\", speed = 0.01",
+        );
+    let (mut w, p, mut ws) = setup(&moving);
+    advance(&mut w, &p, &mut ws, 2);
+    let ext: Vec<f64> = ["x", "y", "z"]
+        .iter()
+        .enumerate()
+        .map(|(a, _)| wetgran::step::solid::detect::box_extents(&w)[a].unwrap())
+        .collect();
+    let phi = w.particles.volume() / (ext[0] * ext[1] * ext[2]);
+    let exact = phi * (0.02 / ext[0] + 0.02 / ext[1] + 0.02 / ext[2]);
+    let got = solid_fraction_rate(&w).unwrap();
+    assert!((got - exact).abs() < 1e-14 * exact, "{got} vs {exact}");
+    // Compaction by stress walls, stopped by φ̇ alone.
+    let stopped = small().replace(
+        "max_steps = 2500, min_steps = 300, kinetic_energy_per_grain = 1e-5, wall_speed = 1e-4",
+        "max_steps = 2500, min_steps = 100, solid_fraction_rate = 1e-3",
+    );
+    assert_ne!(stopped, small(), "the compaction stop line changed");
+    let (mut w, p, mut ws) = setup(&stopped);
+    let mut steps = 0;
+    while w.phase.index == 0 && !w.phase.ended && steps < 2500 {
+        advance(&mut w, &p, &mut ws, 1);
+        steps += 1;
+    }
+    assert!(steps < 2500, "the φ̇ stop never held");
+    assert!(steps >= 100, "ended before min_steps: {steps}");
+    let r = solid_fraction_rate(&w).unwrap();
+    assert!(r.abs() < 1e-3, "ended at step {steps} with φ̇ = {r}");
+}
+
 /// Frictionless compaction at a tight solver tolerance reaches an isostatic packing:
 /// constraint-counting coordination of non-rattlers within 2 % of 6 (exactly 6 + 12/N_nr when
 /// isostatic with six mobile walls). Long (≈ 2 min in release): run with `--ignored`.

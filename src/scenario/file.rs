@@ -298,6 +298,11 @@ pub struct StopSpec {
     /// Largest wall speed below this.
     #[serde(default)]
     pub wall_speed: Option<f64>,
+    /// Solid fraction stable: |dφ/dt| below this (per time unit), from the box walls'
+    /// velocities, φ̇ = φ Σ_a (v_a,min + v_a,max)/L_a (velocities positive into the sample).
+    /// Needs `[walls.box]`.
+    #[serde(default)]
+    pub solid_fraction_rate: Option<f64>,
     /// Axial strain ε_A = |L_z − L_z0|/L_z0 since the phase started at least this.
     #[serde(default)]
     pub axial_strain: Option<f64>,

@@ -83,6 +83,7 @@ pub fn end_step(world: &mut World, params: &Params) {
     let mut done = steps_in >= stop.max_steps;
     let any = stop.kinetic_energy_per_grain.is_some()
         || stop.wall_speed.is_some()
+        || stop.solid_fraction_rate.is_some()
         || stop.axial_strain.is_some();
     if !done && any && steps_in >= stop.min_steps {
         let mut all = true;
@@ -93,6 +94,9 @@ pub fn end_step(world: &mut World, params: &Params) {
         if let Some(v) = stop.wall_speed {
             all &= world.walls.iter().all(|w| w.velocity.abs() < v);
         }
+        if let Some(r) = stop.solid_fraction_rate {
+            all &= solid_fraction_rate(world).is_some_and(|x| x.abs() < r);
+        }
         if let Some(e) = stop.axial_strain {
             let lz0 = world.phase.extents_at_start[2];
             let lz = box_extents(world)[2].unwrap_or(lz0);
@@ -101,6 +105,29 @@ pub fn end_step(world: &mut World, params: &Params) {
         done = all;
     }
     world.phase.ended = done;
+}
+
+/// dφ/dt of the box from its walls' velocities: φ̇/φ = −V̇/V = Σ_a (v_a,min + v_a,max)/L_a
+/// (velocities positive into the sample). None without a complete box.
+pub fn solid_fraction_rate(world: &World) -> Option<f64> {
+    let ext = box_extents(world);
+    let mut rate = 0.0;
+    for (a, l) in ext.iter().enumerate() {
+        let l = (*l)?;
+        let v: f64 = world
+            .walls
+            .iter()
+            .filter(|w| w.axis() == Some(a) && w.normal[a].abs() == 1.0)
+            .map(|w| w.velocity)
+            .sum();
+        if l <= 0.0 {
+            return None;
+        }
+        rate += v / l;
+    }
+    let vol: f64 = ext.iter().map(|l| l.unwrap_or(0.0)).product();
+    let solid = world.particles.volume();
+    Some(solid / vol * rate)
 }
 
 /// True once the last phase has ended: the run is complete.
