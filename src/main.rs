@@ -80,6 +80,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if wetgran::cli::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             let msg = format!("{e:#}").replace('\n', " ");
             eprintln!("wetgran: error: {msg}");
@@ -109,7 +110,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 until_step,
                 progress: !quiet,
             })?;
-            println!(
+            wetgran::outln!(
                 "{} steps to step {} ({}); digest {}; outputs in {}",
                 o.final_step - from,
                 o.final_step,
@@ -132,7 +133,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 until_step,
                 progress: !quiet,
             })?;
-            println!(
+            wetgran::outln!(
                 "resumed at step {from}, now at step {} ({}); digest {}; outputs in {}",
                 o.final_step,
                 if o.finished { "finished" } else { "stopped" },
@@ -143,13 +144,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Digest { file } => {
             let ck = checkpoint::load(&file)?;
             for (name, d) in &ck.header.sections {
-                println!("{name} {d}");
+                wetgran::outln!("{name} {d}");
             }
-            println!("{}", ck.header.world_digest);
+            wetgran::outln!("{}", ck.header.world_digest);
         }
         Command::Info { file } => {
             let h = checkpoint::read_header(&file)?;
-            println!("{}", serde_json::to_string_pretty(&h)?);
+            wetgran::outln!("{}", serde_json::to_string_pretty(&h)?);
         }
         Command::Bridge(args) => wetgran::cli::bridge::run(&args)?,
         Command::Envelope(args) => wetgran::cli::envelope::run(&args)?,

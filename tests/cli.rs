@@ -69,6 +69,25 @@ fn run_digest_info_resume() {
         serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s2["final_digest"].as_str().unwrap(), digest);
     assert_eq!(s2["first_step"], 100);
+
+    // A reader that closes the pipe before the output (`wetgran digest … | head -0`) ends the
+    // command quietly with success, not with a panic.
+    for cmd in ["digest", "info"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_wetgran"))
+            .args([cmd, fin.to_str().unwrap()])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            o.status.success() && err.is_empty(),
+            "{cmd}: {:?} {err}",
+            o.status
+        );
+    }
 }
 
 #[test]

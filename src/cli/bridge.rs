@@ -137,6 +137,6 @@ pub fn compute(a: &Args) -> Result<Value> {
 /// `wetgran bridge`: prints one JSON object on stdout.
 pub fn run(args: &Args) -> Result<()> {
     let v = compute(args)?;
-    println!("{v}");
+    crate::outln!("{v}");
     Ok(())
 }

@@ -381,7 +381,7 @@ pub fn run(args: &Args) -> Result<()> {
     let groups = evaluate(&args.runs)?;
     let values: Vec<Value> = groups.iter().map(group_json).collect();
     for v in &values {
-        println!("{v}");
+        crate::outln!("{v}");
     }
     if let Some(out) = &args.out {
         let doc = json!({ "envelopes": values });

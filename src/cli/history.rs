@@ -113,7 +113,7 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let rows = history(&log, args.structure, &strain)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
     }
     let head =

@@ -273,7 +273,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         Ok(x) => x,
         Err(e) => return Err(explain(e, &s, &args.spheres)),
     };
-    println!(
+    crate::outln!(
         "{} grains -> {} cells, pore volume {:.6} of hull {:.6}; wrote {}",
         summary.grains,
         summary.cells,

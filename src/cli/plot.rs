@@ -147,9 +147,9 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let q_path = out.join(Q_PLOT);
     line_chart(&q_path, &q_chart)?;
-    println!("{}", q_path.display());
+    crate::outln!("{}", q_path.display());
     let v_path = out.join(EPSV_PLOT);
     line_chart(&v_path, &epsv_chart)?;
-    println!("{}", v_path.display());
+    crate::outln!("{}", v_path.display());
     Ok(())
 }

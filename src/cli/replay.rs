@@ -212,7 +212,7 @@ pub fn run(args: &Args) -> Result<()> {
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     vtu(&r.before, &near, &r.record, &out.join("before.vtu"))?;
     vtu(&r.after, &near, &r.record, &out.join("after.vtu"))?;
-    println!(
+    crate::outln!(
         "event {} ({}) at step {} order {}: replayed {} steps from keyframe {} (step {}); the \
          record matches bit for bit ({:.1} s); wrote {}/{{event.json,before.vtu,after.vtu}}",
         r.record.id,
