@@ -195,10 +195,48 @@ impl Triangulation {
 /// keys: `total_cmp` compares the bit patterns with the magnitude bits flipped for negative
 /// values, as signed integers.
 fn check_duplicates(pts: &[[f64; 3]]) -> Result<(), DelaunayError> {
-    let ord = |x: f64| {
-        let b = (x + 0.0).to_bits() as i64;
-        b ^ ((((b >> 63) as u64) >> 1) as i64)
-    };
+    // Fast screen: an open-addressing table of point indices keyed by a 64-bit hash of the
+    // coordinate keys (looked up only, never iterated, so the hash decides nothing but speed).
+    // If two points really coincide, the full sort below finds and reports the pair exactly as
+    // before; hash collisions of distinct points just probe on.
+    let cap = (2 * pts.len()).next_power_of_two();
+    let mask = cap - 1;
+    let mut table = vec![u32::MAX; cap];
+    for (i, p) in pts.iter().enumerate() {
+        let k = p.map(total_order_key);
+        let mut h = 0x243F_6A88_85A3_08D3u64;
+        for x in k {
+            h = (h ^ x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            h ^= h >> 29;
+        }
+        let mut slot = (h >> 32) as usize & mask;
+        loop {
+            let j = table[slot];
+            if j == u32::MAX {
+                table[slot] = i as u32;
+                break;
+            }
+            if pts[j as usize].map(total_order_key) == k {
+                return check_duplicates_exact(pts);
+            }
+            slot = (slot + 1) & mask;
+        }
+    }
+    Ok(())
+}
+
+/// Signed-integer key with the order of `f64::total_cmp`, `-0.0` mapped to `0.0`.
+#[inline]
+fn total_order_key(x: f64) -> i64 {
+    let b = (x + 0.0).to_bits() as i64;
+    b ^ ((((b >> 63) as u64) >> 1) as i64)
+}
+
+/// The full sort behind [`check_duplicates`], run only when two points coincide: it decides
+/// which pair is reported.
+#[cold]
+fn check_duplicates_exact(pts: &[[f64; 3]]) -> Result<(), DelaunayError> {
+    let ord = total_order_key;
     let mut keyed: Vec<([i64; 3], u32)> = pts
         .iter()
         .enumerate()

@@ -87,7 +87,9 @@ pub fn insertion_order(pts: &[[f64; 3]]) -> Vec<u32> {
         levels += 1;
     }
 
-    let mut keyed: Vec<(u32, u64, u32)> = pts
+    // Sort key (round, Hilbert key, index) packed into one u128 (5 + 60 + 32 bits): the same
+    // lexicographic order as the tuple, with one wide integer comparison.
+    let mut keyed: Vec<u128> = pts
         .iter()
         .enumerate()
         .map(|(i, p)| {
@@ -98,11 +100,13 @@ pub fn insertion_order(pts: &[[f64; 3]]) -> Vec<u32> {
             }
             // P(level >= k) = 2^-k; points of the highest level go first.
             let level = splitmix64(i as u64).trailing_zeros().min(levels);
-            (levels - level, hilbert_key(q, HILBERT_BITS), i as u32)
+            (u128::from(levels - level) << 92)
+                | (u128::from(hilbert_key(q, HILBERT_BITS)) << 32)
+                | i as u128
         })
         .collect();
     keyed.sort_unstable();
-    keyed.into_iter().map(|(_, _, i)| i).collect()
+    keyed.into_iter().map(|k| k as u32).collect()
 }
 
 #[cfg(test)]
