@@ -101,16 +101,8 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         *nb = nb.map(|u| map[u as usize]);
     }
     drop(map);
-    for c in 0..nc {
-        for j in 0..4 {
-            let u = cell_neighbors[c][j];
-            if u != NONE && !cell_neighbors[u as usize].contains(&(c as u32)) {
-                return Err(DelaunayError::Internal(format!(
-                    "adjacency not symmetric between cells {c} and {u}"
-                )));
-            }
-        }
-    }
+    // Symmetry of the adjacency is checked by `number_faces` (every face's back link exists and
+    // every cell slot gets a face), without a separate pass over all neighbours.
 
     // 3. Cells per vertex (counting sort; cells visited in increasing id order).
     let mut vertex_cell_offsets = vec![0u32; n as usize + 1];
@@ -285,6 +277,15 @@ fn number_faces(
                 cell_faces[u as usize][back] = f;
             }
         }
+    }
+    // Every slot got a face: each owner slot (higher or no neighbour) by its own entry, each
+    // other slot (c, j), with u = nbs[c][j] < c, as the back link of u's face towards c, which
+    // exists only if nbs[u] holds c. With the back-link search above, that is the symmetry of
+    // the adjacency.
+    if let Some(c) = cell_faces.iter().position(|cf| cf.contains(&NONE)) {
+        return Err(DelaunayError::Internal(format!(
+            "adjacency not symmetric around cell {c}"
+        )));
     }
     Ok((faces, face_cells, cell_faces))
 }
