@@ -265,20 +265,25 @@ impl<'a> Kernel<'a> {
         // A visibility walk with a random first face terminates with probability 1; the cap only
         // guards against a bug, falling back to a linear scan.
         let max_steps = 4 * self.t.len() + 64;
+        // The face just crossed is not tested again: seen from this side q is strictly in
+        // front of it (exact signs), so it would never be chosen; skipping it changes nothing
+        // but the cost. A finite tet's four neighbours are distinct, so only that face is skipped.
+        let mut prev = DEAD;
         for _ in 0..max_steps {
-            let v = self.t[t as usize].v;
+            let Tet { v, nb } = self.t[t as usize];
             let start = (self.next_rand() & 3) as usize;
             let mut next = None;
             for i in 0..4 {
                 let k = (start + i) & 3;
-                if self.orient_with(v, k, q) < 0.0 {
-                    next = Some(self.t[t as usize].nb[k]);
+                if nb[k] != prev && self.orient_with(v, k, q) < 0.0 {
+                    next = Some(nb[k]);
                     break;
                 }
             }
             match next {
                 None => return t,
                 Some(u) => {
+                    prev = t;
                     t = u;
                     if self.t[t as usize].v.contains(&INF) {
                         return t;
@@ -330,8 +335,9 @@ impl<'a> Kernel<'a> {
         self.stack.push(t0);
         while let Some(t) = self.stack.pop() {
             self.cavity.push(t);
+            let nb = self.t[t as usize].nb;
             for k in 0..4u8 {
-                let u = self.t[t as usize].nb[k as usize];
+                let u = nb[k as usize];
                 let m = self.mark[u as usize];
                 if m == ein {
                     continue;
