@@ -148,8 +148,8 @@ pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
 /// refresh instead of once per incident cell.
 ///
 /// Built from the same pieces as the refresh loop (`PoreNetwork::refresh`), which calls them in
-/// another order (results first stored, then the one `atan2`, so that little is live across the
-/// call) but with the same operations, hence the same bits.
+/// another order (every other result first, the `atan2` calls of all cells in a second loop)
+/// but with the same operations, hence the same bits.
 #[inline]
 pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) -> CellHot {
     let (cc, det) = circumcentre(p[0], p[1], p[2], p[3]);

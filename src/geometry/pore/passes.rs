@@ -50,9 +50,11 @@ pub(super) fn refresh_faces<P: Point3>(
     poke
 }
 
-/// Cell pass: the pieces of [`formulas::cell_hot_with`] (same operations, same bits), ordered so
-/// that the circumsphere is stored before the `atan2` call; the rare exact tests (near-flat sign,
-/// poke-through distance) re-read the positions out of line.
+/// Cell pass: the pieces of [`formulas::cell_hot_with`] (same operations, same bits), in two
+/// loops: this one stores everything but what needs the one `atan2` of an equal-radii cell, and
+/// parks that call's arguments in the output arrays (no scratch allocation); [`finish_cells`]
+/// then makes the calls. The rare exact tests (near-flat sign, poke-through distance) re-read
+/// the positions out of line.
 #[inline(never)]
 pub(super) fn refresh_cells<P: Point3>(
     t: &Triangulation,
@@ -88,9 +90,6 @@ pub(super) fn refresh_cells<P: Point3>(
         let equal = r[0] == r[1] && r[1] == r[2] && r[2] == r[3];
         let mut fl =
             formulas::inverted_flag(v6, lmax, || gather(w)) | formulas::overlap_flag(l, r, equal);
-        let g = formulas::sector_volume(l, n, r, lmax, equal);
-        let (vol, pv, clamped) = formulas::cell_volumes(n, g);
-        fl |= clamped;
         let face2 = cell_faces[i].map(|fi| {
             let a2 = 2.0 * f.area[fi as usize];
             a2 * a2
@@ -99,14 +98,53 @@ pub(super) fn refresh_cells<P: Point3>(
         if mask != 0 && formulas::poke_exact(gather(w), r, mask) {
             fl |= CELL_POKE_THROUGH;
         }
-        volume[i] = vol;
-        grain_volume[i] = g;
-        pore_volume[i] = pv;
+        volume[i] = n;
+        if equal {
+            let (re, im) = formulas::solid_angle_product(l, n, lmax);
+            grain_volume[i] = re;
+            pore_volume[i] = im;
+            fl |= PENDING_ATAN2;
+        } else {
+            grain_volume[i] = formulas::unequal_sector_volume(l, n, r);
+        }
         flags_out[i] = fl;
-        rep.inverted_cells += u32::from(fl & CELL_INVERTED != 0);
-        rep.poke_through_cells += u32::from(fl & CELL_POKE_THROUGH != 0);
-        rep.clamped_cells += u32::from(fl & CELL_CLAMPED != 0);
-        rep.overlap_cells += u32::from(fl & CELL_OVERLAP != 0);
+    }
+    finish_cells(t, rad, c, rep);
+}
+
+/// Temporary `flags` bit of the cell pass: the cell's grain volume still needs its `atan2`
+/// (equal radii); meanwhile `grain_volume` / `pore_volume` hold the (re, im) of the solid-angle
+/// product and `volume` holds N = |6V|. Cleared by [`finish_cells`].
+const PENDING_ATAN2: u8 = 0x80;
+
+/// Second loop of the cell pass: the `atan2` of each pending cell, back to back (independent
+/// calls that overlap in the pipeline, instead of one long latency chain inside each cell's
+/// work), then the volumes, the clamping and the counters, as in [`formulas::cell_hot_with`].
+#[inline(always)]
+fn finish_cells(
+    t: &Triangulation,
+    rad: impl Fn(u32) -> f64,
+    c: &mut CellArrays,
+    rep: &mut RefreshReport,
+) {
+    let out = c
+        .volume
+        .iter_mut()
+        .zip(c.grain_volume.iter_mut())
+        .zip(c.pore_volume.iter_mut().zip(c.flags.iter_mut()));
+    for (w, ((vol, g), (pv, fl))) in t.cells.iter().zip(out) {
+        let gv = if *fl & PENDING_ATAN2 != 0 {
+            formulas::equal_sector_volume(*g, *pv, rad(w[0]))
+        } else {
+            *g
+        };
+        let (v, p, clamped) = formulas::cell_volumes(*vol, gv);
+        let f = (*fl & !PENDING_ATAN2) | clamped;
+        (*vol, *g, *pv, *fl) = (v, gv, p, f);
+        rep.inverted_cells += u32::from(f & CELL_INVERTED != 0);
+        rep.poke_through_cells += u32::from(f & CELL_POKE_THROUGH != 0);
+        rep.clamped_cells += u32::from(f & CELL_CLAMPED != 0);
+        rep.overlap_cells += u32::from(f & CELL_OVERLAP != 0);
     }
 }
 
