@@ -420,32 +420,40 @@ fn every_sweep_order_gives_the_exact_column() {
 /// frictional arch), and over-relaxation needs fewer sweeps on the column from a cold start.
 #[test]
 fn relaxation_keeps_the_exact_answer() {
-    let list: Vec<_> = (0..12)
-        .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
+    let sweeps: Vec<u32> = [0.7, 1.0, 1.5]
+        .iter()
+        .map(|omega| column_cold_start(&format!("relaxation = {omega}")))
         .collect();
-    let mut sweeps = Vec::new();
-    for omega in [0.7, 1.0, 1.5] {
-        let toml = format!(
-            "name = \"sor\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-            TIGHT.replace("order = \"sorted\"", &format!("order = \"random\"\nrelaxation = {omega}")),
-            grains(&list)
-        );
-        let (mut w, p, mut ws) = setup(&toml);
-        advance(&mut w, &p, &mut ws, 1);
-        sweeps.push(ws.stats.solve.sweeps);
-        advance(&mut w, &p, &mut ws, 2);
-        for k in 0..11u32 {
-            let f = force(&w, k, k + 1)[2];
-            assert!(
-                rel(f, (11 - k) as f64 * mass(1.0)) < 1e-10,
-                "omega {omega}: contact {k}: {f}"
-            );
-        }
-    }
     assert!(
         sweeps[2] < sweeps[1] && sweeps[1] < sweeps[0],
         "cold-start sweeps for omega 0.7 / 1 / 1.5: {sweeps:?}"
     );
+}
+
+/// A 12-sphere column on the floor from a cold start, random order with the extra solver
+/// keys: asserts the exact contact forces (11 − k) m g; returns the first step's sweeps.
+fn column_cold_start(extra: &str) -> u32 {
+    let list: Vec<_> = (0..12)
+        .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
+        .collect();
+    let toml = format!(
+        "name = \"column\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
+        TIGHT.replace("order = \"sorted\"", &format!("order = \"random\"\n{extra}")),
+        grains(&list)
+    );
+    let (mut w, p, mut ws) = setup(&toml);
+    advance(&mut w, &p, &mut ws, 1);
+    let sweeps = ws.stats.solve.sweeps;
+    assert!(ws.stats.solve.converged, "{extra}: not converged");
+    advance(&mut w, &p, &mut ws, 2);
+    for k in 0..11u32 {
+        let f = force(&w, k, k + 1)[2];
+        assert!(
+            rel(f, (11 - k) as f64 * mass(1.0)) < 1e-10,
+            "{extra}: contact {k}: {f}"
+        );
+    }
+    sweeps
 }
 
 /// Nesterov momentum between sweeps (projected, restarted) keeps every exact answer — the
@@ -453,35 +461,11 @@ fn relaxation_keeps_the_exact_answer() {
 /// on the column than plain Gauss–Seidel (measured: 1642 against 230).
 #[test]
 fn nesterov_keeps_the_exact_answers() {
-    let list: Vec<_> = (0..12)
-        .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
-        .collect();
-    let mut sweeps = Vec::new();
-    for accel in ["none", "nesterov"] {
-        let toml = format!(
-            "name = \"nesterov\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-            TIGHT.replace(
-                "order = \"sorted\"",
-                &format!("order = \"random\"\nacceleration = \"{accel}\"")
-            ),
-            grains(&list)
-        );
-        let (mut w, p, mut ws) = setup(&toml);
-        advance(&mut w, &p, &mut ws, 1);
-        sweeps.push(ws.stats.solve.sweeps);
-        assert!(ws.stats.solve.converged, "{accel}: not converged");
-        advance(&mut w, &p, &mut ws, 2);
-        for k in 0..11u32 {
-            let f = force(&w, k, k + 1)[2];
-            assert!(
-                rel(f, (11 - k) as f64 * mass(1.0)) < 1e-10,
-                "{accel}: contact {k}: {f}"
-            );
-        }
-    }
+    let plain = column_cold_start("acceleration = \"none\"");
+    let nesterov = column_cold_start("acceleration = \"nesterov\"");
     assert!(
-        2 * sweeps[1] < sweeps[0],
-        "cold-start sweeps plain / nesterov: {sweeps:?}"
+        2 * nesterov < plain,
+        "cold-start sweeps plain {plain}, nesterov {nesterov}"
     );
     arch("acceleration = \"nesterov\"");
     for n in [1u32, 3] {

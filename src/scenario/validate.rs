@@ -359,22 +359,17 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
         if let Some(v) = st.wall_speed {
             c.positive(&format!("{key}.stop.wall_speed"), v);
         }
-        if let Some(v) = st.solid_fraction_rate {
-            c.positive(&format!("{key}.stop.solid_fraction_rate"), v);
-            if sc.walls.box_.is_none() {
-                c.fail(
-                    &format!("{key}.stop.solid_fraction_rate"),
-                    "needs [walls.box]".into(),
-                );
-            }
-        }
-        if let Some(v) = st.axial_strain {
-            c.positive(&format!("{key}.stop.axial_strain"), v);
-            if sc.walls.box_.is_none() {
-                c.fail(
-                    &format!("{key}.stop.axial_strain"),
-                    "needs [walls.box]".into(),
-                );
+        // Criteria read off the box.
+        for (name, value) in [
+            ("solid_fraction_rate", st.solid_fraction_rate),
+            ("axial_strain", st.axial_strain),
+        ] {
+            if let Some(v) = value {
+                let k = format!("{key}.stop.{name}");
+                c.positive(&k, v);
+                if sc.walls.box_.is_none() {
+                    c.fail(&k, "needs [walls.box]".into());
+                }
             }
         }
     }
