@@ -35,6 +35,10 @@ enum Command {
         /// generating them; the scenario's phases then run on it.
         #[arg(long)]
         from: Option<PathBuf>,
+        /// With --from: begin at this phase (the settings of the phases before it are applied
+        /// without running them), e.g. `--start-phase shear` on a prepared packing.
+        #[arg(long, requires = "from")]
+        start_phase: Option<String>,
         /// Threads of the contact sweep (needs solver.order = "coloured"; same bits for any
         /// count).
         #[arg(long, default_value_t = 1)]
@@ -97,11 +101,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             until_step,
             quiet,
             from,
+            start_phase,
             threads,
         } => {
             let sc = Scenario::load(&scenario)?;
             let mut r = match from {
-                Some(ck) => Runner::from_packing(sc, &ck, &out)?,
+                Some(ck) => Runner::from_packing(sc, &ck, &out, start_phase.as_deref())?,
                 None => Runner::new(sc, &out)?,
             };
             r.set_threads(threads)?;

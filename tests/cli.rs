@@ -208,3 +208,84 @@ fn run_from_a_packing() {
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
     assert!(err.contains("walls") && err.contains("floor"), "{err}");
 }
+
+/// `run --from PACKING --start-phase shear` runs only the shear phase of a two-phase scenario,
+/// with the earlier phase's settings in force (side walls stress-controlled at σ3) and the shear
+/// phase's own (friction, the driven top wall); an unknown phase name is a one-line error.
+#[test]
+fn start_phase_skips_the_preparation() {
+    let dir = temp_dir("cli-start-phase");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/triaxial_small_dry.toml"
+    ))
+    .unwrap()
+    .replace(
+        "max_steps = 2500, min_steps = 300",
+        "max_steps = 60, min_steps = 60",
+    )
+    .replace("max_steps = 5000, axial_strain = 0.04", "max_steps = 40");
+    let sc = dir.join("s.toml");
+    std::fs::write(&sc, &text).unwrap();
+    let prep = dir.join("prep");
+    let (ok, _, err) = wetgran(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        prep.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let packing = prep.join("checkpoints/phase_0_compact.wgc");
+    let shear = dir.join("shear");
+    let (ok, _, err) = wetgran(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--from",
+        packing.to_str().unwrap(),
+        "--start-phase",
+        "shear",
+        "--out",
+        shear.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shear.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["steps"], 40, "only the shear phase ran");
+    let phases = summary["phases"].as_array().unwrap();
+    assert_eq!(phases.len(), 1);
+    assert_eq!(phases[0]["name"], "shear");
+    let w = wetgran::io::checkpoint::load(&shear.join("checkpoints/final.wgc"))
+        .unwrap()
+        .world;
+    assert_eq!(w.law.friction, 0.3);
+    for wall in &w.walls {
+        let expect_stress = !wall.name.starts_with('z');
+        match wall.control {
+            wetgran::world::WallControl::Stress { stress, .. } => {
+                assert!(expect_stress && stress == 20.0, "{}", wall.name)
+            }
+            wetgran::world::WallControl::Velocity { speed } => {
+                assert!(wall.name == "z_max" && speed > 0.0, "{}", wall.name)
+            }
+            wetgran::world::WallControl::Fixed => assert_eq!(wall.name, "z_min"),
+        }
+    }
+    let (ok, _, err) = wetgran(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--from",
+        packing.to_str().unwrap(),
+        "--start-phase",
+        "sheer",
+        "--out",
+        dir.join("bad").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    assert!(
+        err.contains("sheer") && err.contains("compact, shear"),
+        "{err}"
+    );
+}

@@ -29,6 +29,8 @@ pub enum RunError {
     Archive(#[from] archive::ArchiveError),
     #[error("{error}; last good state saved to {saved}")]
     Step { error: StepError, saved: String },
+    #[error("--start-phase {name}: the scenario has no phase of that name (phases: {known})")]
+    NoSuchPhase { name: String, known: String },
     #[error("--threads {threads} needs solver.order = \"coloured\" (the scenario has {order:?}): only the coloured sweep is bit-identical for every thread count")]
     ThreadsNeedColoured { threads: u32, order: String },
 }
@@ -116,8 +118,32 @@ impl Runner {
     /// positions and warm-start impulses come from the checkpoint; clock, phases, contact law,
     /// gravity and random streams start afresh from the scenario. With rigid grains and no
     /// cohesion the problem is scale-free in stress, so one packing serves every σ3.
-    pub fn from_packing(scenario: Scenario, ckpt: &Path, out: &Path) -> Result<Runner, RunError> {
-        let world = packing_world(&scenario, ckpt)?;
+    ///
+    /// With `start_phase`, the run begins at that phase: the settings of the phases before it
+    /// (wall controls, friction, the liquid's arrival) are applied in order without running
+    /// them — a packing prepared once then serves every shear run of a two-phase scenario.
+    pub fn from_packing(
+        scenario: Scenario,
+        ckpt: &Path,
+        out: &Path,
+        start_phase: Option<&str>,
+    ) -> Result<Runner, RunError> {
+        let mut world = packing_world(&scenario, ckpt)?;
+        if let Some(name) = start_phase {
+            let params = scenario.params();
+            let Some(k) = params.phases.iter().position(|p| p.name == name) else {
+                return Err(RunError::NoSuchPhase {
+                    name: name.to_string(),
+                    known: params
+                        .phases
+                        .iter()
+                        .map(|p| p.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            };
+            crate::scenario::phases::skip_to(&mut world, &params, k as u32);
+        }
         Self::with_world(scenario, world, out)
     }
 

@@ -23,6 +23,19 @@ pub fn begin_step(world: &mut World, params: &Params) {
     apply(world, spec, params);
 }
 
+/// Makes phase `k` the next to start: the settings of phases 0..k are applied in order, as
+/// their starts would have applied them, without running any step of them.
+pub fn skip_to(world: &mut World, params: &Params, k: u32) {
+    for j in 0..k.min(params.phases.len() as u32) {
+        world.phase.index = j;
+        apply(world, &params.phases[j as usize], params);
+    }
+    let ph = &mut world.phase;
+    ph.index = k;
+    ph.started = false;
+    ph.ended = false;
+}
+
 fn apply(world: &mut World, spec: &PhaseSpec, params: &Params) {
     // Put the liquid in at the start of its phase (default: the first phase).
     if let Some(l) = &params.liquid {
