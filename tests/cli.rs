@@ -16,6 +16,23 @@ fn wetgran(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// `wetgran run SC --out OUT --quiet EXTRA…`.
+fn run_quiet(
+    sc: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> (bool, String, String) {
+    let mut args = vec![
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    wetgran(&args)
+}
+
 #[test]
 fn run_digest_info_resume() {
     let dir = temp_dir("cli");
@@ -228,27 +245,12 @@ fn start_phase_skips_the_preparation() {
     let sc = dir.join("s.toml");
     std::fs::write(&sc, &text).unwrap();
     let prep = dir.join("prep");
-    let (ok, _, err) = wetgran(&[
-        "run",
-        sc.to_str().unwrap(),
-        "--out",
-        prep.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (ok, _, err) = run_quiet(&sc, &prep, &[]);
     assert!(ok, "{err}");
     let packing = prep.join("checkpoints/phase_0_compact.wgc");
     let shear = dir.join("shear");
-    let (ok, _, err) = wetgran(&[
-        "run",
-        sc.to_str().unwrap(),
-        "--from",
-        packing.to_str().unwrap(),
-        "--start-phase",
-        "shear",
-        "--out",
-        shear.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let from = packing.to_str().unwrap();
+    let (ok, _, err) = run_quiet(&sc, &shear, &["--from", from, "--start-phase", "shear"]);
     assert!(ok, "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(shear.join("summary.json")).unwrap())
@@ -273,16 +275,11 @@ fn start_phase_skips_the_preparation() {
             wetgran::world::WallControl::Fixed => assert_eq!(wall.name, "z_min"),
         }
     }
-    let (ok, _, err) = wetgran(&[
-        "run",
-        sc.to_str().unwrap(),
-        "--from",
-        packing.to_str().unwrap(),
-        "--start-phase",
-        "sheer",
-        "--out",
-        dir.join("bad").to_str().unwrap(),
-    ]);
+    let (ok, _, err) = run_quiet(
+        &sc,
+        &dir.join("bad"),
+        &["--from", from, "--start-phase", "sheer"],
+    );
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
     assert!(
         err.contains("sheer") && err.contains("compact, shear"),
