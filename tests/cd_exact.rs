@@ -396,23 +396,7 @@ fn lone_stress_wall_accelerates() {
 #[test]
 fn every_sweep_order_gives_the_exact_column() {
     for order in ["sorted", "random", "random_grains", "coloured"] {
-        let list: Vec<_> = (0..6)
-            .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
-            .collect();
-        let toml = format!(
-            "name = \"orders\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-            TIGHT.replace("\"sorted\"", &format!("\"{order}\"")),
-            grains(&list)
-        );
-        let (mut w, p, mut ws) = setup(&toml);
-        advance(&mut w, &p, &mut ws, 3);
-        for k in 0..5u32 {
-            let f = force(&w, k, k + 1)[2];
-            assert!(
-                rel(f, (5 - k) as f64 * mass(1.0)) < 1e-10,
-                "{order}: contact {k}: {f}"
-            );
-        }
+        column(6, &format!("order = \"{order}\""));
     }
 }
 
@@ -431,26 +415,33 @@ fn relaxation_keeps_the_exact_answer() {
 }
 
 /// A 12-sphere column on the floor from a cold start, random order with the extra solver
-/// keys: asserts the exact contact forces (11 − k) m g; returns the first step's sweeps.
+/// keys (see [`column`]); returns the first step's sweeps.
 fn column_cold_start(extra: &str) -> u32 {
-    let list: Vec<_> = (0..12)
+    column(12, &format!("order = \"random\"\n{extra}"))
+}
+
+/// A column of `n` spheres on the floor from a cold start with `solver` in place of the tight
+/// block's order line: asserts the exact contact forces (n − 1 − k) m g after three steps;
+/// returns the first step's sweeps.
+fn column(n: u32, solver: &str) -> u32 {
+    let list: Vec<_> = (0..n)
         .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
         .collect();
     let toml = format!(
         "name = \"column\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-        TIGHT.replace("order = \"sorted\"", &format!("order = \"random\"\n{extra}")),
+        TIGHT.replace("order = \"sorted\"", solver),
         grains(&list)
     );
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 1);
     let sweeps = ws.stats.solve.sweeps;
-    assert!(ws.stats.solve.converged, "{extra}: not converged");
+    assert!(ws.stats.solve.converged, "{solver}: not converged");
     advance(&mut w, &p, &mut ws, 2);
-    for k in 0..11u32 {
+    for k in 0..n - 1 {
         let f = force(&w, k, k + 1)[2];
         assert!(
-            rel(f, (11 - k) as f64 * mass(1.0)) < 1e-10,
-            "{extra}: contact {k}: {f}"
+            rel(f, (n - 1 - k) as f64 * mass(1.0)) < 1e-10,
+            "{solver}: contact {k}: {f}"
         );
     }
     sweeps

@@ -123,24 +123,19 @@ pub fn end_step(world: &mut World, params: &Params) {
 /// dφ/dt of the box from its walls' velocities: φ̇/φ = −V̇/V = Σ_a (v_a,min + v_a,max)/L_a
 /// (velocities positive into the sample). None without a complete box.
 pub fn solid_fraction_rate(world: &World) -> Option<f64> {
-    let ext = box_extents(world);
-    let mut rate = 0.0;
-    for (a, l) in ext.iter().enumerate() {
-        let l = (*l)?;
+    let (mut rate, mut vol) = (0.0, 1.0);
+    for (a, l) in box_extents(world).into_iter().enumerate() {
+        let l = l.filter(|&l| l > 0.0)?;
         let v: f64 = world
             .walls
             .iter()
             .filter(|w| w.axis() == Some(a) && w.normal[a].abs() == 1.0)
             .map(|w| w.velocity)
             .sum();
-        if l <= 0.0 {
-            return None;
-        }
         rate += v / l;
+        vol *= l;
     }
-    let vol: f64 = ext.iter().map(|l| l.unwrap_or(0.0)).product();
-    let solid = world.particles.volume();
-    Some(solid / vol * rate)
+    Some(world.particles.volume() / vol * rate)
 }
 
 /// True once the last phase has ended: the run is complete.
