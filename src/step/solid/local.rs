@@ -73,9 +73,6 @@ pub fn solve(row: &Row, u: [f64; 3], relax: f64) -> [f64; 3] {
         dn *= relax;
     }
     let pn_tilde = pn_old + row.coh + dn;
-    if pn_tilde <= 0.0 {
-        return [-row.coh * n[0], -row.coh * n[1], -row.coh * n[2]];
-    }
     let ut = [un * n[0], un * n[1], un * n[2]];
     let mut ut = sub(u, ut);
     if relax != 1.0 {
@@ -86,17 +83,45 @@ pub fn solve(row: &Row, u: [f64; 3], relax: f64) -> [f64; 3] {
         pt_old[1] - ut[1] * row.inv_wt,
         pt_old[2] - ut[2] * row.inv_wt,
     ];
-    let lim = row.mu * pn_tilde;
-    let s2 = dot(stick, stick);
-    let scale = if s2 <= lim * lim {
-        1.0
-    } else {
-        lim / s2.sqrt()
-    };
-    let pn = pn_tilde - row.coh;
-    [
-        pn * n[0] + scale * stick[0],
-        pn * n[1] + scale * stick[1],
-        pn * n[2] + scale * stick[2],
-    ]
+    match project(n, pn_tilde, stick, row.mu, row.coh) {
+        Projected::Inside => {
+            let pn = pn_tilde - row.coh;
+            [
+                pn * n[0] + stick[0],
+                pn * n[1] + stick[1],
+                pn * n[2] + stick[2],
+            ]
+        }
+        Projected::Onto(p) => p,
+    }
+}
+
+/// Where the Coulomb projection put an impulse: already admissible, or onto this value.
+pub enum Projected {
+    Inside,
+    Onto([f64; 3]),
+}
+
+/// The Coulomb projection of an impulse with repulsive normal part `pn_tilde` (P̃_n = P_n + S,
+/// cohesion budget S = `coh`) and tangential part `t` ⟂ n: open (−S n) when P̃_n ≤ 0; the
+/// tangential part scaled down to |t| = μ P̃_n when it exceeds the cone (radial return, no
+/// normal change: the non-associated law); else inside, i.e. (P̃_n − S) n + t unchanged.
+/// Shared by the local solve and the Nesterov extrapolation.
+#[inline(always)]
+pub fn project(n: [f64; 3], pn_tilde: f64, t: [f64; 3], mu: f64, coh: f64) -> Projected {
+    if pn_tilde <= 0.0 {
+        return Projected::Onto([-coh * n[0], -coh * n[1], -coh * n[2]]);
+    }
+    let lim = mu * pn_tilde;
+    let t2 = dot(t, t);
+    if t2 <= lim * lim {
+        return Projected::Inside;
+    }
+    let scale = lim / t2.sqrt();
+    let pn = pn_tilde - coh;
+    Projected::Onto([
+        pn * n[0] + scale * t[0],
+        pn * n[1] + scale * t[1],
+        pn * n[2] + scale * t[2],
+    ])
 }

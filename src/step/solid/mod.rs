@@ -70,6 +70,8 @@ pub struct SolidWorkspace {
     pub measure: Vec<[f64; 2]>,
     /// The previous sweep's impulses, in row order (Nesterov acceleration).
     pub prev_p: Vec<[f64; 3]>,
+    /// The previous sweep's body velocities (Nesterov acceleration).
+    pub prev_bodies: Vec<Body>,
     /// Diagnostic: when `Some`, every convergence check of the next solves appends
     /// (sweep, relative L1 change, max-norm change) here (tools/ convergence traces).
     pub trace: Option<Vec<(u32, f64, f64)>>,

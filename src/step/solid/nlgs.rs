@@ -5,7 +5,7 @@
 //! `check_interval` sweeps on the relative L1 impulse change Σ|ΔP|/Σ|P| and on the max-norm
 //! max|ΔP|/mean|P| (mean over loaded contacts), both over that one sweep.
 
-use super::local::{apply, relative_velocity, solve};
+use super::local::{apply, project, relative_velocity, solve, Projected};
 use super::{Row, SolidWorkspace};
 use crate::params::{Acceleration, SolverParams, SweepOrder};
 use crate::world::{split_key, World};
@@ -232,12 +232,12 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace) -> SolveReport
         report.sweeps += 1;
         let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
         if checking {
-            let sums = sweep::<true>(rows, bodies, relax);
+            let sums = sweep::<FULL>(rows, bodies, relax);
             if judge(sp, &mut report, sums, trace) {
                 return report;
             }
         } else {
-            sweep::<false>(rows, bodies, relax);
+            sweep::<NONE>(rows, bodies, relax);
         }
     }
 }
@@ -254,87 +254,119 @@ fn solve_nesterov(
     let bodies = &mut ws.bodies;
     let rows = &mut ws.rows;
     let trace = &mut ws.trace;
-    let mut momentum = Momentum::start(rows, &mut ws.prev_p);
+    let (prev, prev_bodies) = (&mut ws.prev_p, &mut ws.prev_bodies);
+    let mut momentum = Momentum::start(rows, bodies, prev, prev_bodies);
     loop {
         report.sweeps += 1;
         let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
-        let sums = sweep::<true>(rows, bodies, relax);
+        // The restart needs every sweep's change; Σ|P| only the checks.
+        let sums = if checking {
+            sweep::<FULL>(rows, bodies, relax)
+        } else {
+            sweep::<DP>(rows, bodies, relax)
+        };
         if checking && judge(sp, &mut report, sums, trace) {
             return report;
         }
-        momentum.after_sweep(sums, rows, bodies);
+        let beta = momentum.beta(sums);
+        extrapolate_bodies(bodies, prev_bodies, beta);
+        for (r, pp) in rows.iter_mut().zip(prev.iter_mut()) {
+            if let Some(dp) = extrapolate_row(r, pp, beta) {
+                let (ba, bb) = two_mut(bodies, r.a as usize, r.b as usize);
+                apply(ba, bb, r.n, dp);
+            }
+        }
     }
 }
 
-/// The state of the Nesterov momentum across the sweeps of one solve: the previous sweep's
-/// impulses (row order), the momentum counter k, the previous sweep's L1 change.
-pub(super) struct Momentum<'a> {
-    prev: &'a mut Vec<[f64; 3]>,
+/// The Nesterov momentum across the sweeps of one solve: the counter k and the previous
+/// sweep's L1 change. The previous sweep's impulses (row order) and body velocities live in
+/// the workspace (`prev_p`, `prev_bodies`).
+///
+/// One extrapolation is y = x + β (x − x_prev) for every row, projected onto the row's
+/// admissible set (P̃_n ≥ 0, |P_t| ≤ μ P̃_n). The body velocities are affine in the
+/// impulses, so the bodies are extrapolated the same way ([`extrapolate_bodies`]) and each row
+/// then applies only its projection's correction ([`extrapolate_row`]): one pass over the
+/// bodies instead of two body updates per row.
+pub(super) struct Momentum {
     k: u32,
     last: f64,
 }
 
-impl<'a> Momentum<'a> {
-    pub(super) fn start(rows: &[Row], prev: &'a mut Vec<[f64; 3]>) -> Self {
+impl Momentum {
+    /// Starts a solve: the previous sweep is the warm start.
+    pub(super) fn start(
+        rows: &[Row],
+        bodies: &[super::Body],
+        prev: &mut Vec<[f64; 3]>,
+        prev_bodies: &mut Vec<super::Body>,
+    ) -> Self {
         prev.clear();
         prev.extend(rows.iter().map(|r| r.p));
+        prev_bodies.clear();
+        prev_bodies.extend_from_slice(bodies);
         Momentum {
-            prev,
             k: 1,
             last: f64::INFINITY,
         }
     }
 
-    /// After a sweep with convergence sums `sums`: restart if its change grew, else step k,
-    /// then extrapolate.
-    pub(super) fn after_sweep(&mut self, sums: Sums, rows: &mut [Row], bodies: &mut [super::Body]) {
+    /// After a sweep with convergence sums `sums`: restart (k = 1) if its change grew, else
+    /// step k; returns β = (k − 1)/(k + 2).
+    pub(super) fn beta(&mut self, sums: Sums) -> f64 {
         let change = sums.sum_dp;
         self.k = if change > self.last { 1 } else { self.k + 1 };
         self.last = change;
-        let beta = (self.k - 1) as f64 / (self.k + 2) as f64;
-        extrapolate(rows, bodies, self.prev, beta);
+        (self.k - 1) as f64 / (self.k + 2) as f64
     }
 }
 
-/// y = x + β (x − x_prev) per row, projected onto the row's admissible set (P̃_n ≥ 0,
-/// |P_t| ≤ μ P̃_n), applied to the bodies; `prev` becomes x.
+/// v ← v + β (v − v_prev) and s likewise for each body; `prev` becomes the unextrapolated
+/// state. Bodies are independent: any split of the slice gives the same bits.
 #[inline(never)]
-fn extrapolate(rows: &mut [Row], bodies: &mut [super::Body], prev: &mut [[f64; 3]], beta: f64) {
-    for (r, pp) in rows.iter_mut().zip(prev.iter_mut()) {
-        let x = r.p;
-        let old = *pp;
-        *pp = x;
-        if beta == 0.0 {
-            continue;
+pub(super) fn extrapolate_bodies(bodies: &mut [super::Body], prev: &mut [super::Body], beta: f64) {
+    if beta == 0.0 {
+        prev.copy_from_slice(bodies);
+        return;
+    }
+    for (b, pb) in bodies.iter_mut().zip(prev.iter_mut()) {
+        let x = *b;
+        for k in 0..3 {
+            b.v[k] = x.v[k] + beta * (x.v[k] - pb.v[k]);
+            b.s[k] = x.s[k] + beta * (x.s[k] - pb.s[k]);
         }
-        let mut y = [
-            x[0] + beta * (x[0] - old[0]),
-            x[1] + beta * (x[1] - old[1]),
-            x[2] + beta * (x[2] - old[2]),
-        ];
-        let n = r.n;
-        let yn = y[0] * n[0] + y[1] * n[1] + y[2] * n[2];
-        let pn_tilde = yn + r.coh;
-        if pn_tilde <= 0.0 {
-            y = [-r.coh * n[0], -r.coh * n[1], -r.coh * n[2]];
-        } else {
-            let t = [y[0] - yn * n[0], y[1] - yn * n[1], y[2] - yn * n[2]];
-            let t2 = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
-            let lim = r.mu * pn_tilde;
-            if t2 > lim * lim {
-                let sc = lim / t2.sqrt();
-                y = [
-                    yn * n[0] + sc * t[0],
-                    yn * n[1] + sc * t[1],
-                    yn * n[2] + sc * t[2],
-                ];
-            }
+        *pb = x;
+    }
+}
+
+/// One row's extrapolation: `prev` becomes x, the row's impulse becomes the projected y, and
+/// the returned impulse (the projection's correction y − (x + β (x − x_prev))) is what its
+/// two bodies, already extrapolated linearly, still need.
+#[inline(always)]
+pub(super) fn extrapolate_row(r: &mut Row, prev: &mut [f64; 3], beta: f64) -> Option<[f64; 3]> {
+    let x = r.p;
+    let old = *prev;
+    *prev = x;
+    if beta == 0.0 {
+        return None;
+    }
+    let lin = [
+        x[0] + beta * (x[0] - old[0]),
+        x[1] + beta * (x[1] - old[1]),
+        x[2] + beta * (x[2] - old[2]),
+    ];
+    let n = r.n;
+    let yn = lin[0] * n[0] + lin[1] * n[1] + lin[2] * n[2];
+    let t = [lin[0] - yn * n[0], lin[1] - yn * n[1], lin[2] - yn * n[2]];
+    match project(n, yn + r.coh, t, r.mu, r.coh) {
+        Projected::Inside => {
+            r.p = lin;
+            None
         }
-        let dp = [y[0] - x[0], y[1] - x[1], y[2] - x[2]];
-        if dp != [0.0; 3] {
-            let (ba, bb) = two_mut(bodies, r.a as usize, r.b as usize);
-            apply(ba, bb, n, dp);
+        Projected::Onto(y) => {
             r.p = y;
+            let dp = [y[0] - lin[0], y[1] - lin[1], y[2] - lin[2]];
+            (dp != [0.0; 3]).then_some(dp)
         }
     }
 }
@@ -406,6 +438,13 @@ pub(super) struct Sums {
 }
 
 impl Sums {
+    /// The change only (Σ|P| and the loaded count stay 0).
+    #[inline(always)]
+    pub(super) fn add_dp(&mut self, d: f64) {
+        self.sum_dp += d;
+        self.max_dp = self.max_dp.max(d);
+    }
+
     #[inline(always)]
     pub(super) fn add(&mut self, d: f64, pm: f64) {
         self.sum_dp += d;
@@ -417,17 +456,25 @@ impl Sums {
     }
 }
 
-/// One Gauss–Seidel sweep. With `MEASURE`, also returns its convergence sums (the square
-/// roots are only paid on check sweeps).
+/// What a sweep measures: nothing, Σ|ΔP| and max|ΔP| only (the Nesterov restart), or all
+/// the convergence sums (a check).
+pub(super) const NONE: u8 = 0;
+pub(super) const DP: u8 = 1;
+pub(super) const FULL: u8 = 2;
+
+/// One Gauss–Seidel sweep, returning the convergence sums `MEASURE` asks for (the square
+/// roots are only paid where they are used).
 #[inline(never)]
-fn sweep<const MEASURE: bool>(rows: &mut [Row], bodies: &mut [super::Body], relax: f64) -> Sums {
+fn sweep<const MEASURE: u8>(rows: &mut [Row], bodies: &mut [super::Body], relax: f64) -> Sums {
     let mut sums = Sums::default();
     for r in rows.iter_mut() {
         let (ia, ib) = (r.a as usize, r.b as usize);
         let (ba, bb) = two_mut(bodies, ia, ib);
         let (dp, new) = update(r, ba, bb, relax);
-        if MEASURE {
-            sums.add(norm(dp), norm(new));
+        match MEASURE {
+            FULL => sums.add(norm(dp), norm(new)),
+            DP => sums.add_dp(norm(dp)),
+            _ => {}
         }
     }
     sums

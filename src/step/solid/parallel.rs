@@ -8,10 +8,14 @@
 //! convergence sums, the only order-dependent arithmetic, are taken afterwards over a per-row
 //! buffer in row order, which is the order of the sequential sweep's running sums.
 
-use super::nlgs::{judge, norm, update, Momentum, SolveReport, Sums};
+use super::local::apply;
+use super::nlgs::{
+    extrapolate_bodies, extrapolate_row, judge, norm, update, Momentum, SolveReport, Sums, DP,
+    FULL, NONE,
+};
 use super::{Body, Row, SolidWorkspace};
 use crate::params::{Acceleration, SolverParams};
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 
 /// Raw views of the buffers the threads share. Safety: each row index and each body is
 /// touched by one thread between two barriers (colouring), and the buffers outlive the scope.
@@ -19,6 +23,8 @@ struct Shared {
     rows: *mut Row,
     bodies: *mut Body,
     measure: *mut [f64; 2],
+    prev_p: *mut [f64; 3],
+    prev_bodies: *mut Body,
 }
 unsafe impl Sync for Shared {}
 
@@ -72,10 +78,20 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
     ws.measure.clear();
     ws.measure.resize(nc, [0.0; 2]);
     let n_bodies = ws.bodies.len();
+    // Nesterov: every sweep is measured (the restart needs its change); thread 0 judges and
+    // sets β, then all threads extrapolate: the bodies in contiguous shares (independent),
+    // the rows colour by colour like a sweep (a row's correction touches its two bodies), the
+    // wall group by thread 0. Each body so sees the same operations in the same order as in
+    // the sequential solve, which keeps the bits.
+    let nesterov = sp.acceleration == Acceleration::Nesterov;
+    let mut momentum = nesterov
+        .then(|| Momentum::start(&ws.rows, &ws.bodies, &mut ws.prev_p, &mut ws.prev_bodies));
     let shared = Shared {
         rows: ws.rows.as_mut_ptr(),
         bodies: ws.bodies.as_mut_ptr(),
         measure: ws.measure.as_mut_ptr(),
+        prev_p: ws.prev_p.as_mut_ptr(),
+        prev_bodies: ws.prev_bodies.as_mut_ptr(),
     };
     let start: &[u32] = &ws.colour_start;
     let barrier = SpinBarrier {
@@ -84,24 +100,23 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
         n: threads,
     };
     let stop = AtomicBool::new(false);
+    let beta_bits = AtomicU64::new(0);
     let check = sp.check_interval.max(1);
     let relax = sp.relaxation;
     let trace = &mut ws.trace;
-    // Nesterov: every sweep is measured (the restart needs its change) and thread 0
-    // extrapolates between sweeps while the others wait, in row order as the sequential
-    // solve does, so the bits stay those of the sequential solve.
-    let nesterov = sp.acceleration == Acceleration::Nesterov;
-    let mut momentum = nesterov.then(|| Momentum::start(&ws.rows, &mut ws.prev_p));
+    // This thread's share lo..hi of the colour (or body range) s..e.
+    let share = |s: usize, e: usize, t: u32| {
+        let len = e - s;
+        (
+            s + len * t as usize / threads as usize,
+            s + len * (t as usize + 1) / threads as usize,
+        )
+    };
 
     // One thread's share of every sweep; thread 0 also sweeps the sequential group and judges.
-    let work = |t: u32, measuring: bool| {
+    let work = |t: u32, measuring: u8| {
         for c in 0..colours {
-            let (s, e) = (start[c] as usize, start[c + 1] as usize);
-            let len = e - s;
-            let (lo, hi) = (
-                s + len * t as usize / threads as usize,
-                s + len * (t as usize + 1) / threads as usize,
-            );
+            let (lo, hi) = share(start[c] as usize, start[c + 1] as usize, t);
             // SAFETY: rows lo..hi belong to this thread in this colour; their bodies are
             // touched by no other row of the colour.
             unsafe { visit_range(&shared, lo, hi, relax, measuring) };
@@ -113,23 +128,48 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
         }
         barrier.wait();
     };
+    // One thread's share of a Nesterov extrapolation with factor β.
+    let extrapolate = |t: u32, beta: f64| {
+        let (lo, hi) = share(0, n_bodies, t);
+        // SAFETY: bodies lo..hi are this thread's alone until the barrier.
+        unsafe {
+            extrapolate_bodies(
+                std::slice::from_raw_parts_mut(shared.bodies.add(lo), hi - lo),
+                std::slice::from_raw_parts_mut(shared.prev_bodies.add(lo), hi - lo),
+                beta,
+            )
+        };
+        barrier.wait();
+        for c in 0..colours {
+            let (lo, hi) = share(start[c] as usize, start[c + 1] as usize, t);
+            // SAFETY: as for the sweep (colouring).
+            unsafe { extrapolate_range(&shared, lo, hi, beta) };
+            barrier.wait();
+        }
+        if t == 0 {
+            let (s, e) = (start[colours] as usize, nc);
+            unsafe { extrapolate_range(&shared, s, e, beta) };
+        }
+        barrier.wait();
+    };
 
     std::thread::scope(|scope| {
         for t in 1..threads {
-            let work = &work;
-            let stop = &stop;
-            let barrier = &barrier;
+            let (work, extrapolate) = (&work, &extrapolate);
+            let (stop, barrier, beta_bits) = (&stop, &barrier, &beta_bits);
             scope.spawn(move || {
                 let mut sweeps = 0u32;
                 loop {
                     sweeps += 1;
-                    let measuring =
-                        nesterov || sweeps.is_multiple_of(check) || sweeps >= sp.max_sweeps;
-                    work(t, measuring);
-                    if measuring {
+                    let checking = sweeps.is_multiple_of(check) || sweeps >= sp.max_sweeps;
+                    work(t, measure_level(checking, nesterov));
+                    if checking || nesterov {
                         barrier.wait(); // thread 0 has judged
                         if stop.load(Ordering::Acquire) {
                             return;
+                        }
+                        if nesterov {
+                            extrapolate(t, f64::from_bits(beta_bits.load(Ordering::Acquire)));
                         }
                     }
                 }
@@ -138,30 +178,24 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
         loop {
             report.sweeps += 1;
             let checking = report.sweeps.is_multiple_of(check) || report.sweeps >= sp.max_sweeps;
-            let measuring = nesterov || checking;
-            work(0, measuring);
-            if measuring {
+            work(0, measure_level(checking, nesterov));
+            if checking || nesterov {
                 // SAFETY: every thread is past the sweep's last barrier; only thread 0 reads.
                 let m = unsafe { std::slice::from_raw_parts(shared.measure, nc) };
                 let sums = reduce(m);
                 let done = checking && judge(sp, &mut report, sums, trace);
-                if !done {
-                    if let Some(mo) = momentum.as_mut() {
-                        // SAFETY: the other threads wait at the barrier below; thread 0 alone
-                        // touches rows and bodies until then.
-                        let (rows, bodies) = unsafe {
-                            (
-                                std::slice::from_raw_parts_mut(shared.rows, nc),
-                                std::slice::from_raw_parts_mut(shared.bodies, n_bodies),
-                            )
-                        };
-                        mo.after_sweep(sums, rows, bodies);
-                    }
-                }
+                let beta = match momentum.as_mut() {
+                    Some(mo) if !done => mo.beta(sums),
+                    _ => 0.0,
+                };
+                beta_bits.store(beta.to_bits(), Ordering::Release);
                 stop.store(done, Ordering::Release);
                 barrier.wait();
                 if done {
                     break;
+                }
+                if nesterov {
+                    extrapolate(0, beta);
                 }
             }
         }
@@ -169,19 +203,51 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
     report
 }
 
+/// Extrapolates rows lo..hi in order, each applying its correction to its bodies.
+///
+/// # Safety
+/// No other thread may touch these rows, or the bodies they name, during the call.
+unsafe fn extrapolate_range(sh: &Shared, lo: usize, hi: usize, beta: f64) {
+    for k in lo..hi {
+        let r = &mut *sh.rows.add(k);
+        if let Some(dp) = extrapolate_row(r, &mut *sh.prev_p.add(k), beta) {
+            apply(
+                &mut *sh.bodies.add(r.a as usize),
+                &mut *sh.bodies.add(r.b as usize),
+                r.n,
+                dp,
+            );
+        }
+    }
+}
+
 /// Solves rows lo..hi in order.
 ///
 /// # Safety
 /// No other thread may touch these rows, or the bodies they name, during the call.
-unsafe fn visit_range(sh: &Shared, lo: usize, hi: usize, relax: f64, measuring: bool) {
+unsafe fn visit_range(sh: &Shared, lo: usize, hi: usize, relax: f64, measuring: u8) {
     for k in lo..hi {
         let r = &mut *sh.rows.add(k);
         let ba = &mut *sh.bodies.add(r.a as usize);
         let bb = &mut *sh.bodies.add(r.b as usize);
         let (dp, new) = update(r, ba, bb, relax);
-        if measuring {
-            *sh.measure.add(k) = [norm(dp), norm(new)];
+        match measuring {
+            FULL => *sh.measure.add(k) = [norm(dp), norm(new)],
+            DP => *sh.measure.add(k) = [norm(dp), 0.0],
+            _ => {}
         }
+    }
+}
+
+/// What a sweep measures (see [`FULL`]): all on a check, the change alone between checks of
+/// a Nesterov solve (its restart), else nothing.
+fn measure_level(checking: bool, nesterov: bool) -> u8 {
+    if checking {
+        FULL
+    } else if nesterov {
+        DP
+    } else {
+        NONE
     }
 }
 
