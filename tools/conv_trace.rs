@@ -5,8 +5,9 @@
 //! `cargo run --release --example conv_trace -- SCENARIO.toml PACKING.wgc STEPS [TRACE_EVERY]`
 //!
 //! With `TRACE_EVERY = budget`, after STEPS steps it instead repeats the next step from the
-//! same state with fixed budgets of K sweeps and prints the error of each wall force and of
-//! the contact impulses against a 30 000-sweep solve (how much a budget K buys in one step);
+//! same state with fixed budgets of K sweeps and prints the error of the wall forces, of the
+//! contact impulses and of the grain velocities against a 30 000-sweep solve (how much a
+//! budget K buys in one step);
 //! `budget:none` / `budget:nesterov` choose the acceleration of those solves.
 
 use std::path::Path;
@@ -74,8 +75,8 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Wall forces, contact keys and impulses after one step.
-type Solved = (Vec<f64>, Vec<u64>, Vec<[f64; 3]>);
+/// Wall forces, contact keys, impulses and grain velocities after one step.
+type Solved = (Vec<f64>, Vec<u64>, Vec<[f64; 3]>, Vec<[f64; 3]>);
 
 /// One step from the same state with K sweeps, against a 30 000-sweep reference.
 fn budget_errors(
@@ -92,22 +93,37 @@ fn budget_errors(
         let mut ws = Workspace::default();
         step(&mut w, &p, &mut ws)?;
         let imp = w.contacts.impulse.iter().map(|v| [v.x, v.y, v.z]).collect();
+        let vel = w.particles.vel.iter().map(|v| [v.x, v.y, v.z]).collect();
         Ok((
             ws.stats.solid.wall_force.clone(),
             w.contacts.keys.clone(),
             imp,
+            vel,
         ))
     };
-    let (f_ref, k_ref, p_ref) = solve(30_000)?;
+    let (f_ref, k_ref, p_ref, v_ref) = solve(30_000)?;
+    let len = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let v_rms = (v_ref.iter().map(|&v| len(v) * len(v)).sum::<f64>() / v_ref.len() as f64).sqrt();
     let mean_f = f_ref.iter().map(|f| f.abs()).sum::<f64>() / f_ref.len() as f64;
     let sum_p: f64 = p_ref
         .iter()
         .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
         .sum();
-    println!("# reference wall forces {f_ref:.3?}");
-    println!("K  max_wall_force_error/mean  L1_impulse_error/L1");
+    println!("# reference wall forces {f_ref:.3?}; rms grain speed {v_rms:.3e}");
+    println!("K  max_wall_force_error/mean  L1_impulse_error/L1  rms_velocity_error/rms_speed");
     for k in [10u32, 30, 100, 200, 300, 500, 1000, 3000, 10_000] {
-        let (f, keys, p) = solve(k)?;
+        let (f, keys, p, v) = solve(k)?;
+        let v_err = (v
+            .iter()
+            .zip(&v_ref)
+            .map(|(a, b)| {
+                let d = len([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
+                d * d
+            })
+            .sum::<f64>()
+            / v.len() as f64)
+            .sqrt()
+            / v_rms;
         let fe = f
             .iter()
             .zip(&f_ref)
@@ -131,7 +147,7 @@ fn budget_errors(
             let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
             err += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         }
-        println!("{k} {fe:.3e} {:.3e}", err / sum_p);
+        println!("{k} {fe:.3e} {:.3e} {v_err:.3e}", err / sum_p);
     }
     Ok(())
 }
