@@ -45,8 +45,8 @@ pub struct Kernel<'a> {
     cavity: Vec<u32>,
     boundary: Vec<(u32, u8)>,
     /// Open-addressing table pairing the new tets across their faces through q, keyed by the
-    /// edge those faces share with the cavity boundary. Only looked up, never iterated, so the
-    /// hash does not influence any result.
+    /// directed edge those faces share with the cavity boundary (see [`NEW_FACES`]). Only
+    /// looked up, never iterated, so the hash does not influence any result.
     /// An entry is live only while its stamp equals the current insertion's epoch, so the table
     /// never needs clearing.
     table: Vec<Link>,
@@ -77,8 +77,11 @@ const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
 ];
 
 /// `NEW_FACES[k]`: for a new tet whose slot k holds the inserted point, each face through that
-/// point as (opposite slot j, the two other slots): a fixed three-entry list, so the pairing
-/// loop has no skipped iteration.
+/// point as (opposite slot j, the two other slots s0, s1), with (k, j, s0, s1) an even
+/// permutation: then `orient3d(q, v_j, v_s0, v_s1) > 0`, and in the new tet across that face
+/// (whose far vertex is on the other side of the plane through q, v_s0, v_s1) the same rule
+/// lists the shared edge as (v_s1, v_s0): each directed edge of the cavity boundary belongs to
+/// exactly one new tet. A fixed three-entry list, so the pairing loop has no skipped iteration.
 const NEW_FACES: [[(u8, u8, u8); 3]; 4] = new_faces();
 
 const fn new_faces() -> [[(u8, u8, u8); 3]; 4] {
@@ -90,7 +93,25 @@ const fn new_faces() -> [[(u8, u8, u8); 3]; 4] {
         while j < 4 {
             if j != k {
                 let [s0, s1] = OTHER_TWO[j][k];
-                t[k][m] = (j as u8, s0, s1);
+                // Parity of (k, j, s0, s1) by counting inversions.
+                let p = [k as u8, j as u8, s0, s1];
+                let mut odd = false;
+                let mut a = 0;
+                while a < 4 {
+                    let mut b = a + 1;
+                    while b < 4 {
+                        if p[a] > p[b] {
+                            odd = !odd;
+                        }
+                        b += 1;
+                    }
+                    a += 1;
+                }
+                t[k][m] = if odd {
+                    (j as u8, s1, s0)
+                } else {
+                    (j as u8, s0, s1)
+                };
                 m += 1;
             }
             j += 1;
@@ -380,15 +401,14 @@ impl<'a> Kernel<'a> {
                 self.t[outer as usize].nb[j] = nt;
             }
             for &(j, s0, s1) in &NEW_FACES[k] {
-                // Face opposite slot j contains q and the two vertices at the other slots.
-                let e = [w[s0 as usize], w[s1 as usize]];
-                let (a, b) = if e[0] < e[1] {
-                    (e[0], e[1])
-                } else {
-                    (e[1], e[0])
-                };
-                let key = (u64::from(a) << 32) | u64::from(b);
-                let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+                // Face opposite slot j holds q and the boundary edge a → b; the tet across
+                // holds it as b → a. Both directions hash to the same probe chain (the hash
+                // is symmetric), so one walk along it either finds the partner or an empty
+                // slot to park this face in.
+                let (a, b) = (u64::from(w[s0 as usize]), u64::from(w[s1 as usize]));
+                let key = (a << 32) | b;
+                let partner = (b << 32) | a;
+                let mut h = ((a + b).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
                 loop {
                     let l = self.table[h];
                     if l.stamp != ein {
@@ -401,11 +421,11 @@ impl<'a> Kernel<'a> {
                         links += 1;
                         break;
                     }
-                    if l.key == key && l.tet != DEAD {
+                    if l.key == partner {
+                        // Each directed edge occurs once, so the entry is never looked up
+                        // again; it stays in place and keeps the probe chain intact.
                         self.t[nt as usize].nb[j as usize] = l.tet;
                         self.t[l.tet as usize].nb[l.slot as usize] = nt;
-                        // Keep the key (probe chains stay intact) but mark it consumed.
-                        self.table[h].tet = DEAD;
                         paired += 1;
                         break;
                     }
