@@ -442,11 +442,10 @@ impl<'a> Kernel<'a> {
                 "point {pi}: cavity boundary is not closed"
             )));
         }
-        for ci in 0..self.cavity.len() {
-            let t = self.cavity[ci];
+        for &t in &self.cavity {
             self.t[t as usize].v = [DEAD; 4];
-            self.free.push(t);
         }
+        self.free.extend_from_slice(&self.cavity);
         self.hint = last_finite.or(last_new).unwrap_or(self.hint);
         Ok(())
     }
