@@ -113,20 +113,27 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
         )
     };
 
-    // One thread's share of every sweep; thread 0 also sweeps the sequential group and judges.
-    let work = |t: u32, measuring: u8| {
+    // Visits this thread's rows lo..hi of each colour, a barrier after each, then (thread 0)
+    // the sequential group, then a barrier: the order of a sweep, shared by the sweep and the
+    // extrapolation's corrections.
+    let by_colour = |t: u32, visit: &dyn Fn(usize, usize)| {
         for c in 0..colours {
             let (lo, hi) = share(start[c] as usize, start[c + 1] as usize, t);
-            // SAFETY: rows lo..hi belong to this thread in this colour; their bodies are
-            // touched by no other row of the colour.
-            unsafe { visit_range(&shared, lo, hi, relax, measuring) };
+            visit(lo, hi);
             barrier.wait();
         }
         if t == 0 {
-            let (s, e) = (start[colours] as usize, nc);
-            unsafe { visit_range(&shared, s, e, relax, measuring) };
+            visit(start[colours] as usize, nc);
         }
         barrier.wait();
+    };
+    // One thread's share of every sweep; thread 0 also sweeps the sequential group and judges.
+    // SAFETY (both closures): rows lo..hi belong to this thread in this colour; their bodies
+    // are touched by no other row of the colour (colouring; the sequential group is thread 0's).
+    let work = |t: u32, measuring: u8| {
+        by_colour(t, &|lo, hi| unsafe {
+            visit_range(&shared, lo, hi, relax, measuring)
+        });
     };
     // One thread's share of a Nesterov extrapolation with factor β.
     let extrapolate = |t: u32, beta: f64| {
@@ -140,17 +147,9 @@ pub fn solve_contacts(sp: &SolverParams, ws: &mut SolidWorkspace, threads: u32) 
             )
         };
         barrier.wait();
-        for c in 0..colours {
-            let (lo, hi) = share(start[c] as usize, start[c + 1] as usize, t);
-            // SAFETY: as for the sweep (colouring).
-            unsafe { extrapolate_range(&shared, lo, hi, beta) };
-            barrier.wait();
-        }
-        if t == 0 {
-            let (s, e) = (start[colours] as usize, nc);
-            unsafe { extrapolate_range(&shared, s, e, beta) };
-        }
-        barrier.wait();
+        by_colour(t, &|lo, hi| unsafe {
+            extrapolate_range(&shared, lo, hi, beta)
+        });
     };
 
     std::thread::scope(|scope| {
