@@ -131,6 +131,61 @@ fn compaction_scales_with_stress() {
     }
 }
 
+/// The same scale freedom through the shear phase, with friction, stress-controlled side walls
+/// and the strain-driven top wall: σ ×4, ε̇ ×2, dt/2 (and initial speeds ×2) gives the same
+/// positions bit for bit and exactly 4× the wall forces. So a run at (σ3, ε̇, dt) *is* the run at
+/// σ3' = 20 with ε̇' = ε̇·√(20/σ3) and dt' = dt·√(σ3/20): comparing the three σ3 of the paper at
+/// one ε̇ and dt compares one sample at three inertial numbers and three time steps.
+#[test]
+fn shear_scales_with_stress() {
+    let base = small()
+        .replace(
+            "max_steps = 2500, min_steps = 300",
+            "max_steps = 300, min_steps = 300",
+        )
+        .replace(
+            "max_steps = 5000, axial_strain",
+            "max_steps = 200, axial_strain",
+        );
+    let scaled = base
+        .replace("stress = 20.0", "stress = 80.0")
+        .replace("dt = 0.01", "dt = 0.005")
+        .replace("max_speed = 0.1", "max_speed = 0.2")
+        .replace("rate = 2e-3", "rate = 4e-3");
+    let (mut a, pa, mut wa) = setup(&base);
+    let (mut b, pb, mut wb) = setup(&scaled);
+    advance(&mut a, &pa, &mut wa, 301);
+    advance(&mut b, &pb, &mut wb, 301);
+    assert_eq!((a.phase.index, b.phase.index), (1, 1), "must be shearing");
+    let mut sliding = 0.0;
+    for _ in 0..150 {
+        wetgran::step::step(&mut a, &pa, &mut wa).unwrap();
+        wetgran::step::step(&mut b, &pb, &mut wb).unwrap();
+        let (fa, fb) = (&wa.stats.solid.wall_force, &wb.stats.solid.wall_force);
+        for k in 0..6 {
+            assert_eq!(
+                fa[k] * 4.0,
+                fb[k],
+                "wall {k} force at step {}",
+                a.clock.step
+            );
+        }
+        sliding += wa.stats.solid.sliding_fraction;
+    }
+    assert!(
+        sliding > 0.0,
+        "friction must be active (some contacts slide)"
+    );
+    for i in 0..a.particles.len() {
+        assert_eq!(a.particles.pos[i], b.particles.pos[i], "grain {i}");
+        assert_eq!(a.particles.vel[i] * 2.0, b.particles.vel[i], "grain {i}");
+    }
+    for (x, y) in a.walls.iter().zip(&b.walls) {
+        assert_eq!(x.offset, y.offset);
+        assert_eq!(x.velocity * 2.0, y.velocity);
+    }
+}
+
 /// The "solid fraction stable" stop: φ̇ from the walls equals the exact derivative of
 /// φ = V_s/(L_x L_y L_z) for walls at known speeds, and a compaction stopped by it ends early
 /// with |φ̇| below the threshold.
