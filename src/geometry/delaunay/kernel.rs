@@ -16,6 +16,7 @@
 //! That second clause is what keeps coplanar hull faces from producing zero-volume tets.
 
 use super::predicates::{c3, insphere_filtered, orient3d_inline};
+use super::topology::RING_SLOTS;
 use super::DelaunayError;
 use robust::{orient3d, Coord3D};
 
@@ -68,14 +69,6 @@ const NO_LINK: Link = Link {
     slot: 0,
 };
 
-/// `OTHER_TWO[j][k]`: the two slots other than j and k (j ≠ k).
-const OTHER_TWO: [[[u8; 2]; 4]; 4] = [
-    [[0, 0], [2, 3], [1, 3], [1, 2]],
-    [[2, 3], [0, 0], [0, 3], [0, 2]],
-    [[1, 3], [0, 3], [0, 0], [0, 1]],
-    [[1, 2], [0, 2], [0, 1], [0, 0]],
-];
-
 /// `NEW_FACES[k]`: for a new tet whose slot k holds the inserted point, each face through that
 /// point as (opposite slot j, the two other slots s0, s1), with (k, j, s0, s1) an even
 /// permutation: then `orient3d(q, v_j, v_s0, v_s1) > 0`, and in the new tet across that face
@@ -92,26 +85,8 @@ const fn new_faces() -> [[(u8, u8, u8); 3]; 4] {
         let mut j = 0;
         while j < 4 {
             if j != k {
-                let [s0, s1] = OTHER_TWO[j][k];
-                // Parity of (k, j, s0, s1) by counting inversions.
-                let p = [k as u8, j as u8, s0, s1];
-                let mut odd = false;
-                let mut a = 0;
-                while a < 4 {
-                    let mut b = a + 1;
-                    while b < 4 {
-                        if p[a] > p[b] {
-                            odd = !odd;
-                        }
-                        b += 1;
-                    }
-                    a += 1;
-                }
-                t[k][m] = if odd {
-                    (j as u8, s1, s0)
-                } else {
-                    (j as u8, s0, s1)
-                };
+                let (s0, s1) = RING_SLOTS[k][j];
+                t[k][m] = (j as u8, s0, s1);
                 m += 1;
             }
             j += 1;

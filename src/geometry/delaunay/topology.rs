@@ -390,8 +390,9 @@ fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: b
 }
 
 /// `RING_SLOTS[ia][ib] = (ix, iy)`: the other two slots ordered so that (ia, ib, ix, iy) is an
-/// even permutation (the parity depends only on ia and ib, so it is tabulated once).
-const RING_SLOTS: [[(u8, u8); 4]; 4] = ring_slots();
+/// even permutation (the parity depends only on ia and ib, so it is tabulated once). Also the
+/// kernel's orientation rule for the faces of a new tet.
+pub(super) const RING_SLOTS: [[(u8, u8); 4]; 4] = ring_slots();
 
 const fn ring_slots() -> [[(u8, u8); 4]; 4] {
     let mut t = [[(0u8, 0u8); 4]; 4];
