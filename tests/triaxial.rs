@@ -104,6 +104,15 @@ fn side_walls_balance_the_confining_stress() {
     }
 }
 
+/// The small scenario with every stress ×4 and, to stay on the same path, dt/2 and every speed
+/// and rate ×2 (initial speeds, the top wall's strain rate).
+fn stressed_4x(text: &str) -> String {
+    text.replace("stress = 20.0", "stress = 80.0")
+        .replace("dt = 0.01", "dt = 0.005")
+        .replace("max_speed = 0.1", "max_speed = 0.2")
+        .replace("rate = 2e-3", "rate = 4e-3")
+}
+
 /// Rigid grains without gravity or cohesion are scale-free in stress: compaction at 4σ with
 /// dt/2 (and initial speeds ×2) follows exactly the same path, bit for bit, with velocities
 /// exactly doubled — so one prepared packing serves every σ3.
@@ -113,10 +122,7 @@ fn compaction_scales_with_stress() {
         "max_steps = 2500, min_steps = 300",
         "max_steps = 300, min_steps = 300",
     );
-    let scaled = base
-        .replace("stress = 20.0", "stress = 80.0")
-        .replace("dt = 0.01", "dt = 0.005")
-        .replace("max_speed = 0.1", "max_speed = 0.2");
+    let scaled = stressed_4x(&base);
     let (mut a, pa, mut wa) = setup(&base);
     let (mut b, pb, mut wb) = setup(&scaled);
     advance(&mut a, &pa, &mut wa, 300);
@@ -147,11 +153,7 @@ fn shear_scales_with_stress() {
             "max_steps = 5000, axial_strain",
             "max_steps = 200, axial_strain",
         );
-    let scaled = base
-        .replace("stress = 20.0", "stress = 80.0")
-        .replace("dt = 0.01", "dt = 0.005")
-        .replace("max_speed = 0.1", "max_speed = 0.2")
-        .replace("rate = 2e-3", "rate = 4e-3");
+    let scaled = stressed_4x(&base);
     let (mut a, pa, mut wa) = setup(&base);
     let (mut b, pb, mut wb) = setup(&scaled);
     advance(&mut a, &pa, &mut wa, 301);
