@@ -410,8 +410,9 @@ fn envelope_cli_end_to_end() {
         runs: dirs,
         out: None,
         plot: None,
+        separate: false,
     };
-    let groups = envelope::evaluate(&args.runs).unwrap();
+    let groups = envelope::evaluate(&args.runs, false).unwrap();
     assert_eq!(groups.len(), 1);
     let g = envelope::group_json(&groups[0]);
     assert_eq!(g["fit"], "unweighted");
@@ -513,6 +514,7 @@ fn bad_run_folders_give_one_clear_error() {
             runs: ds,
             out: None,
             plot: None,
+            separate: false,
         })
     };
 
@@ -613,6 +615,7 @@ fn bad_run_folders_give_one_clear_error() {
         runs: vec![root.join("does-not-exist")],
         out: None,
         plot: Some(root.join("env.jpg")),
+        separate: false,
     }));
     assert!(
         m.contains("env.jpg: a plot file name must end in .png"),
@@ -622,5 +625,107 @@ fn bad_run_folders_give_one_clear_error() {
     // clap refuses no run folders at all.
     assert!(EnvelopeCli::try_parse_from(["envelope"]).is_err());
     assert!(PlotCli::try_parse_from(["plot", "--out", "x"]).is_err());
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// Replicates at one σ3 are pooled: mean, between-run standard deviation, and the larger of
+/// s/√n and the block error of the mean; the fit is that of fit() on the pooled points.
+#[test]
+fn envelope_pools_replicates() {
+    let root = temp_dir("envelope-replicates");
+    let mut dirs = Vec::new();
+    let mut add = |name: &str, sigma3: f64, q_max: f64, stderr: f64| {
+        let run = Run {
+            sigma3,
+            q_max,
+            stderr: Some(stderr),
+            liquid: None,
+        };
+        dirs.push(write_run(&root, name, &run));
+    };
+    // σ3 = 60: three seeds spread wider than their block errors (the N = 5000 situation).
+    add("s60a", 60.0, 66.0, 0.2);
+    add("s20", 20.0, 22.1, 0.06);
+    add("s60b", 60.0, 67.0, 0.2);
+    // σ3 = 40: two runs that agree better than their block errors.
+    add("s40a", 40.0, 44.30, 0.1);
+    add("s40b", 40.0, 44.32, 0.1);
+    add("s60c", 60.0, 68.0, 0.2);
+
+    let groups = envelope::evaluate(&dirs, false).unwrap();
+    assert_eq!(groups.len(), 1);
+    let g = &groups[0];
+    let sig: Vec<f64> = g.points.iter().map(|p| p.sigma3).collect();
+    assert_eq!(sig, [60.0, 20.0, 40.0], "order of first appearance");
+    let p60 = &g.points[0];
+    assert_eq!(p60.runs.len(), 3);
+    assert!(close(p60.q_max, 67.0, 1e-15));
+    assert!(close(p60.between_sd.unwrap(), 1.0, 1e-14));
+    let block60 = (3.0f64 * 0.04).sqrt() / 3.0;
+    assert!(close(p60.block_stderr.unwrap(), block60, 1e-14));
+    assert!(close(p60.stderr.unwrap(), 1.0 / 3f64.sqrt(), 1e-14));
+    assert_eq!(p60.source.as_str(), "between-runs");
+    let p40 = &g.points[2];
+    assert!(close(p40.q_max, 44.31, 1e-14));
+    // s = 0.01·√2, s/√2 = 0.01 < block √0.02/2 ≈ 0.0707.
+    assert!(close(p40.stderr.unwrap(), 0.02f64.sqrt() / 2.0, 1e-14));
+    assert_eq!(p40.source.as_str(), "block");
+    assert_eq!(g.points[1].source.as_str(), "block");
+    assert_eq!(g.points[1].stderr, Some(0.06));
+
+    let pooled = [
+        (60.0, 67.0, 1.0 / 3f64.sqrt()),
+        (20.0, 22.1, 0.06),
+        (40.0, 44.31, 0.02f64.sqrt() / 2.0),
+    ];
+    let e = fit(&pooled).unwrap();
+    assert_eq!(g.envelope.n_points, 3);
+    assert_eq!(g.envelope.dof, 1);
+    assert!(close(g.envelope.a, e.a, 1e-12));
+    assert!(close(g.envelope.a_err.unwrap(), e.a_err.unwrap(), 1e-12));
+    assert!(close(
+        g.envelope.chi2_per_dof.unwrap(),
+        e.chi2_per_dof.unwrap(),
+        1e-10
+    ));
+
+    let v = envelope::group_json(g);
+    assert_eq!(v["replicates"], "pooled");
+    assert_eq!(v["points"][0]["n_runs"], 3);
+    assert_eq!(v["points"][0]["runs"].as_array().unwrap().len(), 3);
+    assert_eq!(v["points"][0]["stderr_source"], "between-runs");
+    assert!(v["points"][1]["run"].as_str().unwrap().ends_with("s20"));
+    // Pooled relative spread: √((2 (1/67)² + 1 (0.01√2/44.31)²)/3), 3 degrees of freedom
+    // (44.32 − 44.30 is 0.02 to ~1e-13 in binary).
+    let rel = ((2.0 * (1.0f64 / 67.0).powi(2) + (0.02 / 2f64.sqrt() / 44.31).powi(2)) / 3.0).sqrt();
+    assert!(close(
+        v["between_run_relative_sd"].as_f64().unwrap(),
+        rel,
+        1e-9
+    ));
+    assert_eq!(v["between_run_dof"], 3);
+    assert!(v["replicate_note"].as_str().unwrap().contains("1 point(s)"));
+
+    // --separate: the six runs with their block errors, as before pooling existed.
+    let sep = envelope::evaluate(&dirs, true).unwrap();
+    let raw = [
+        (60.0, 66.0, 0.2),
+        (20.0, 22.1, 0.06),
+        (60.0, 67.0, 0.2),
+        (40.0, 44.30, 0.1),
+        (40.0, 44.32, 0.1),
+        (60.0, 68.0, 0.2),
+    ];
+    let e = fit(&raw).unwrap();
+    assert_eq!(sep[0].envelope.n_points, 6);
+    assert!(close(sep[0].envelope.a, e.a, 1e-12));
+    assert!(
+        sep[0].envelope.chi2_per_dof.unwrap() > 5.0 * g.envelope.chi2_per_dof.unwrap(),
+        "block errors alone make the replicate scatter look significant"
+    );
+    assert_eq!(
+        envelope::group_json(&sep[0])["between_run_dof"],
+        Value::Null
+    );
     let _ = std::fs::remove_dir_all(&root);
 }

@@ -21,9 +21,14 @@
 //!   2 c_MC √N_φ with N_φ = (1 + sin φ)/(1 − sin φ) = a + 1; null when a ≤ −1;
 //! * `mohr_coulomb_cohesion` = c/(2√N_φ) = c/(2√(a + 1)).
 //!
+//! Runs of one group at the same σ₃ are replicates (other seeds or packings): by default they are
+//! pooled into one point whose error includes the between-run spread (see
+//! [`super::replicates`]); `--separate` fits every run as its own point with its block error.
+//!
 //! Standard output gets one compact JSON object per group (one line each, ascending liquid
 //! content); `--out` gets `{"envelopes": [...]}` (pretty-printed); `--plot` a PNG with the
 //! points, their error bars and the fitted lines.
+use super::replicates::{self, Point};
 use crate::io::plot::run_dir::{read_summary, RunSummary};
 use crate::io::plot::{check_png_path, envelope_chart, fmt_num, EnvelopeSeries};
 use crate::math;
@@ -42,6 +47,10 @@ pub struct Args {
     /// Draw q_max against σ3 with the fitted line(s) into this PNG file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Fit runs at the same σ3 as separate points with their block errors, instead of pooling
+    /// them into one point whose error includes the run-to-run spread.
+    #[arg(long)]
+    pub separate: bool,
 }
 
 /// How the line was fitted.
@@ -223,18 +232,21 @@ pub fn fit(points: &[(f64, f64, f64)]) -> Result<Envelope> {
     })
 }
 
-/// The runs of one liquid content and their fit.
+/// The runs of one liquid content, as fitted points, and their fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Group {
     pub liquid_content: f64,
-    pub runs: Vec<RunSummary>,
+    /// One per σ₃ when pooled, one per run otherwise (in the order given).
+    pub points: Vec<Point>,
+    pub pooled: bool,
     pub envelope: Envelope,
     /// Why the fit is unweighted, if it is.
     pub note: String,
 }
 
-/// Reads the runs' summaries, groups them by liquid content (ascending) and fits each group.
-pub fn evaluate(runs: &[PathBuf]) -> Result<Vec<Group>> {
+/// Reads the runs' summaries, groups them by liquid content (ascending), pools replicates at one
+/// σ₃ unless `separate`, and fits each group.
+pub fn evaluate(runs: &[PathBuf], separate: bool) -> Result<Vec<Group>> {
     if runs.is_empty() {
         bail!("no run folders given");
     }
@@ -259,12 +271,10 @@ pub fn evaluate(runs: &[PathBuf]) -> Result<Vec<Group>> {
         .into_iter()
         .map(|runs| {
             let lc = runs[0].triaxial.liquid_content;
-            let pts: Vec<(f64, f64, f64)> = runs
+            let points = replicates::points(&runs, !separate);
+            let pts: Vec<(f64, f64, f64)> = points
                 .iter()
-                .map(|r| {
-                    let t = &r.triaxial;
-                    (t.sigma3, t.q_max, t.q_max_stderr.unwrap_or(f64::NAN))
-                })
+                .map(|p| (p.sigma3, p.q_max, p.stderr.unwrap_or(f64::NAN)))
                 .collect();
             let envelope = fit(&pts).map_err(|e| {
                 let names: Vec<String> = runs.iter().map(|r| r.dir.display().to_string()).collect();
@@ -273,14 +283,14 @@ pub fn evaluate(runs: &[PathBuf]) -> Result<Vec<Group>> {
             let note = match envelope.kind {
                 FitKind::Weighted => "weights 1/q_max_stderr^2".to_string(),
                 FitKind::Unweighted => {
-                    let bad: Vec<String> = runs
+                    let bad: Vec<String> = points
                         .iter()
-                        .filter(|r| !r.triaxial.q_max_stderr.is_some_and(|e| e > 0.0))
+                        .filter(|p| !p.stderr.is_some_and(|e| e > 0.0))
+                        .flat_map(|p| &p.runs)
                         .map(|r| {
-                            let why = if r.triaxial.q_max_stderr.is_some() {
-                                "0"
-                            } else {
-                                "missing"
+                            let why = match r.triaxial.q_max_stderr {
+                                Some(_) => "0",
+                                None => "missing",
                             };
                             format!("{} (q_max_stderr {why})", r.dir.display())
                         })
@@ -290,12 +300,46 @@ pub fn evaluate(runs: &[PathBuf]) -> Result<Vec<Group>> {
             };
             Ok(Group {
                 liquid_content: lc,
-                runs,
+                points,
+                pooled: !separate,
                 envelope,
                 note,
             })
         })
         .collect()
+}
+
+fn run_json(r: &RunSummary) -> Value {
+    json!({
+        "run": r.dir.display().to_string(),
+        "scenario": r.scenario,
+        "q_max": r.triaxial.q_max,
+        "q_max_stderr": r.triaxial.q_max_stderr,
+    })
+}
+
+/// One fitted point: a single run keeps the keys `run` and `scenario`; a pool lists its runs.
+fn point_json(p: &Point) -> Value {
+    let mut v = json!({
+        "sigma3": p.sigma3,
+        "q_max": p.q_max,
+        "q_max_stderr": p.stderr,
+        "stderr_source": p.source.as_str(),
+        "n_runs": p.runs.len(),
+    });
+    let o = v.as_object_mut().expect("object");
+    if let [r] = p.runs.as_slice() {
+        o.insert("run".into(), json!(r.dir.display().to_string()));
+        o.insert("scenario".into(), json!(r.scenario));
+    } else {
+        o.insert("between_run_sd".into(), json!(p.between_sd));
+        o.insert("block_stderr".into(), json!(p.block_stderr));
+        o.insert(
+            "runs".into(),
+            Value::Array(p.runs.iter().map(run_json).collect()),
+        );
+    }
+    v
 }
 
 /// One group as a JSON object (the keys are documented at the top of this module).
@@ -306,19 +350,17 @@ pub fn group_json(g: &Group) -> Value {
         ErrorMethod::Residuals => "from the residual variance RSS/(n-2)",
         ErrorMethod::None => "not estimable: 2 points without stderrs leave no degree of freedom",
     };
-    let points: Vec<Value> = g
-        .runs
-        .iter()
-        .map(|r| {
-            json!({
-                "run": r.dir.display().to_string(),
-                "scenario": r.scenario,
-                "sigma3": r.triaxial.sigma3,
-                "q_max": r.triaxial.q_max,
-                "q_max_stderr": r.triaxial.q_max_stderr,
-            })
-        })
-        .collect();
+    let points: Vec<Value> = g.points.iter().map(point_json).collect();
+    let spread = replicates::relative_spread(&g.points);
+    let singles = g.points.iter().filter(|p| p.runs.len() == 1).count();
+    let replicate_note = match (g.pooled, singles) {
+        (false, _) => "separate: every run is a point with its block standard error".to_string(),
+        (true, 0) => "pooled: every point's error includes the between-run spread".to_string(),
+        (true, k) => format!(
+            "pooled; {k} point(s) from a single run carry only its block standard error, \
+             which understates the run-to-run spread"
+        ),
+    };
     json!({
         "liquid_content": g.liquid_content,
         "fit": e.kind.as_str(),
@@ -340,6 +382,10 @@ pub fn group_json(g: &Group) -> Value {
         "phi_mc_err_deg": e.phi_mc_err_deg,
         "mohr_coulomb_cohesion": e.mohr_coulomb_cohesion,
         "mohr_coulomb_cohesion_err": e.mohr_coulomb_cohesion_err,
+        "replicates": if g.pooled { "pooled" } else { "separate" },
+        "replicate_note": replicate_note,
+        "between_run_relative_sd": spread.map(|s| s.0),
+        "between_run_dof": spread.map(|s| s.1),
         "points": points,
     })
 }
@@ -362,9 +408,9 @@ pub fn plot(path: &std::path::Path, groups: &[Group]) -> Result<()> {
                         .map_or_else(|| "n/a".to_string(), |p| format!("{p:.1}°"))
                 ),
                 points: g
-                    .runs
+                    .points
                     .iter()
-                    .map(|r| (r.triaxial.sigma3, r.triaxial.q_max, r.triaxial.q_max_stderr))
+                    .map(|p| (p.sigma3, p.q_max, p.stderr))
                     .collect(),
                 line: (e.a, e.c),
             }
@@ -378,7 +424,7 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(p) = &args.plot {
         check_png_path(p)?;
     }
-    let groups = evaluate(&args.runs)?;
+    let groups = evaluate(&args.runs, args.separate)?;
     let values: Vec<Value> = groups.iter().map(group_json).collect();
     for v in &values {
         crate::outln!("{v}");
