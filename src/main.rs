@@ -43,6 +43,10 @@ enum Command {
         /// count).
         #[arg(long, default_value_t = 1)]
         threads: u32,
+        /// Override a scenario value, e.g. `--set seed=2017 --set solver.tolerance=1e-4
+        /// --set phases.shear.stop.axial_strain=0.02` (repeatable; checked like the file).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Continue a run from a checkpoint.
     Resume {
@@ -103,8 +107,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             from,
             start_phase,
             threads,
+            set,
         } => {
-            let sc = Scenario::load(&scenario)?;
+            let text = std::fs::read_to_string(&scenario)
+                .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", scenario.display()))?;
+            let sc = Scenario::parse_with_overrides(&text, &scenario.display().to_string(), &set)?;
             let mut r = match from {
                 Some(ck) => Runner::from_packing(sc, &ck, &out, start_phase.as_deref())?,
                 None => Runner::new(sc, &out)?,

@@ -136,3 +136,94 @@ fn every_shipped_scenario_is_valid() {
         built.push(key);
     }
 }
+
+fn with(sets: &[&str]) -> Result<Scenario, ScenarioError> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::parse_with_overrides(GOOD, "s.toml", &sets)
+}
+
+/// `--set` gives the scenario the edited file would give: same struct, same hash.
+#[test]
+fn set_overrides_equal_an_edited_file() {
+    let sc = with(&[
+        "seed=2017",
+        "solver.tolerance = 1e-4",
+        "phases.b.stop.max_steps=25",
+        "phases.0.friction=0.3",
+        "name=probe",
+        "walls.box.min=[0.0, 0.0, 0.0]",
+        "walls.box.max=[5.0, 5.0, 6.0]",
+        "seed=2018",
+    ])
+    .unwrap();
+    let edited = GOOD
+        .replace("name = \"ok\"", "name = \"probe\"\nseed = 2018")
+        .replace(
+            "tolerance = 1e-5",
+            "tolerance = 1e-4\n[walls.box]\nmin = [0.0, 0.0, 0.0]\nmax = [5.0, 5.0, 6.0]",
+        )
+        .replace(
+            "name = \"a\"\nstop = { max_steps = 10 }",
+            "name = \"a\"\nfriction = 0.3\nstop = { max_steps = 10 }",
+        )
+        .replace(
+            "name = \"b\"\nstop = { max_steps = 10 }",
+            "name = \"b\"\nstop = { max_steps = 25 }",
+        );
+    let file = Scenario::parse(&edited, "edited.toml").unwrap();
+    assert_eq!(sc, file);
+    assert_eq!(sc.hash_hex(), file.hash_hex());
+    assert_eq!(sc.seed, 2018, "later overrides win");
+    // A table created by --set must be complete: walls.box.min has no default.
+    let e = with(&["walls.box.max=[5.0, 5.0, 6.0]"])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("min") && e.contains("--set"), "{e}");
+    // No overrides: exactly `parse`.
+    assert_eq!(with(&[]).unwrap(), Scenario::parse(GOOD, "s.toml").unwrap());
+}
+
+/// Bad overrides are refused with the `--set` that caused them; errors elsewhere keep the
+/// file's line.
+#[test]
+fn set_errors_name_the_override() {
+    let msg = |sets: &[&str]| with(sets).unwrap_err().to_string();
+    let e = msg(&["solver.tolerence=1e-4"]);
+    assert!(
+        e.contains("--set solver.tolerence=1e-4") && e.contains("tolerence"),
+        "{e}"
+    );
+    match with(&["dt=-1"]).unwrap_err() {
+        ScenarioError::Invalid {
+            file, key, line, ..
+        } => {
+            assert_eq!(file, "--set dt=-1");
+            assert_eq!(key, "dt");
+            assert_eq!(line, None);
+        }
+        other => panic!("{other:?}"),
+    }
+    match with(&["phases.b.stop.max_steps=0"]).unwrap_err() {
+        ScenarioError::Invalid { file, key, .. } => {
+            assert_eq!(file, "--set phases.b.stop.max_steps=0");
+            assert_eq!(key, "phases[1].stop.max_steps");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(msg(&["phases.7.friction=0"]).contains("2 element(s), no index 7"));
+    assert!(msg(&["phases.c.friction=0"]).contains("no element named `c`"));
+    assert!(msg(&["dt.x=1"]).contains("`dt` is a float"));
+    assert!(msg(&["seed"]).contains("expected KEY=VALUE"));
+    assert!(msg(&["solver..tolerance=1"]).contains("empty component"));
+    // A string where a number belongs: the type error, not a silent string.
+    assert!(msg(&["dt=fast"]).contains("--set dt=fast"));
+    // An error in the file itself still points at its line.
+    let bad = GOOD.replace("radius = 0.5", "radius = -0.5");
+    match Scenario::parse_with_overrides(&bad, "s.toml", &["seed=3".to_string()]).unwrap_err() {
+        ScenarioError::Invalid { file, line, .. } => {
+            assert_eq!(file, "s.toml");
+            assert_eq!(line, Some(10));
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -6,6 +6,7 @@
 
 mod build;
 mod file;
+mod overrides;
 pub mod phases;
 mod validate;
 
