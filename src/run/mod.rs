@@ -260,10 +260,13 @@ impl Runner {
     fn write_row(&mut self) -> Result<(), RunError> {
         let o = observe(&self.world, &self.ws.stats);
         let s = &self.ws.stats;
+        // The last solve's rows and bodies are still in the workspace: the law's residual on
+        // its result (a diagnostic, only on logged steps).
+        let nat = crate::step::solid::residual::natural_residual(&self.ws.solid);
         let mut row = String::new();
         let _ = write!(
             row,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             o.step,
             o.time,
             self.world.phase.index,
@@ -273,6 +276,8 @@ impl Runner {
             s.solve.sweeps,
             s.solve.residual,
             s.solve.residual_max,
+            nat.relative,
+            nat.max,
             s.solve.converged as u8,
             s.solid.sliding_fraction,
             s.solid.max_penetration,
@@ -456,6 +461,7 @@ impl Runner {
                 "total_sweeps": self.ws.total_sweeps,
                 "mean_sweeps_per_step": if steps > 0 { self.ws.total_sweeps as f64 / steps as f64 } else { 0.0 },
                 "unconverged_steps": self.ws.unconverged_steps,
+                "natural_residual": self.residual_summary(),
             },
             "phases": self.phase_log.iter().map(|(n, s, e)| serde_json::json!({"name": n, "start_step": s, "end_step": e})).collect::<Vec<_>>(),
             "walls": self.wall_names,
@@ -495,6 +501,49 @@ impl Runner {
             }
         }
         Some(serde_json::json!({"rows": rows, "pairs_max": max, "first_step_with_pairs": first}))
+    }
+
+    /// The natural-map residual (Σ|F|/Σ|P|, see `step::solid::residual`) over the rows of
+    /// `series.csv` that have one: mean, median and max, per phase (null without rows).
+    fn residual_summary(&self) -> serde_json::Value {
+        let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == n);
+        let (Some(cp), Some(cr)) = (col("phase"), col("natural_residual")) else {
+            return serde_json::Value::Null;
+        };
+        let mut per_phase: Vec<Vec<f64>> = vec![Vec::new(); self.params.phases.len()];
+        for l in lines {
+            let f: Vec<&str> = l.split(',').collect();
+            let p = f.get(cp).and_then(|x| x.parse::<usize>().ok());
+            let r = f.get(cr).and_then(|x| x.parse::<f64>().ok());
+            if let (Some(p), Some(r)) = (p, r) {
+                if let Some(v) = per_phase.get_mut(p) {
+                    v.push(r);
+                }
+            }
+        }
+        let phases: Vec<serde_json::Value> = per_phase
+            .iter_mut()
+            .zip(&self.params.phases)
+            .filter(|(v, _)| !v.is_empty())
+            .map(|(v, ph)| {
+                v.sort_by(f64::total_cmp);
+                let mean = v.iter().sum::<f64>() / v.len() as f64;
+                serde_json::json!({
+                    "phase": ph.name,
+                    "rows": v.len(),
+                    "mean": mean,
+                    "median": v[v.len() / 2],
+                    "max": v[v.len() - 1],
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "norm": "natural map F = r - P_K(r - u/w_n) with De Saxce's velocity: sum|F| / sum|P|, on the steps that write series.csv",
+            "phases": phases,
+        })
     }
 
     /// q_max from the rows of `series.csv` (so a resumed run reports the same as an
@@ -594,7 +643,7 @@ fn open_event_log(path: &Path, step: u64) -> Result<std::fs::File, RunError> {
 
 fn series_header(walls: &[String]) -> String {
     let mut h = String::from(
-        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers,bridges,liquid_volume_error,i1_pairs",
+        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,natural_residual,natural_residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers,bridges,liquid_volume_error,i1_pairs",
     );
     for w in walls {
         let _ = write!(h, ",{w}_pos,{w}_stress");

@@ -88,13 +88,15 @@ fn apply(doc: &mut Value, given: &str, path: &str, value: Value) -> Result<Strin
                 }
                 &mut a[k]
             }
-            other => return Err(set_error(
-                given,
-                format!(
+            other => {
+                return Err(set_error(
+                    given,
+                    format!(
                     "`{canonical}` is a {}, not a table or array, so `{part}` cannot go inside it",
                     other.type_str()
                 ),
-            )),
+                ))
+            }
         };
     }
     unreachable!("the loop returns at the last component")

@@ -10,6 +10,7 @@ pub mod integrate;
 pub mod local;
 pub mod nlgs;
 pub mod parallel;
+pub mod residual;
 
 use crate::geometry::broad_phase::{CellGrid, Pair};
 
