@@ -109,9 +109,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             threads,
             set,
         } => {
-            let text = std::fs::read_to_string(&scenario)
-                .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", scenario.display()))?;
-            let sc = Scenario::parse_with_overrides(&text, &scenario.display().to_string(), &set)?;
+            let sc = Scenario::load_with_overrides(&scenario, &set)?;
             let mut r = match from {
                 Some(ck) => Runner::from_packing(sc, &ck, &out, start_phase.as_deref())?,
                 None => Runner::new(sc, &out)?,

@@ -28,11 +28,19 @@ impl Scenario {
     }
 
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        Self::load_with_overrides(path, &[])
+    }
+
+    /// [`Scenario::load`] with `--set KEY=VALUE` overrides (see [`Scenario::parse_with_overrides`]).
+    pub fn load_with_overrides(
+        path: &Path,
+        overrides: &[String],
+    ) -> Result<Scenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
             file: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::parse(&text, &path.display().to_string())
+        Self::parse_with_overrides(&text, &path.display().to_string(), overrides)
     }
 
     /// The resolved scenario (every default filled in), as TOML: written to each run folder

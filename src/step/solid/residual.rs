@@ -16,13 +16,9 @@
 //! costs about one sweep without updates, so the runner takes it only on steps that write a
 //! row of `series.csv`; it never feeds the physics.
 
-use super::local::relative_velocity;
+use super::local::{dot, relative_velocity};
+use super::nlgs::norm;
 use super::SolidWorkspace;
-
-#[inline(always)]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// The natural-map residual of one solve.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -37,7 +33,7 @@ pub struct NaturalResidual {
 /// of friction coefficient `mu`, as a world vector.
 #[inline(always)]
 pub fn project_cone(n: [f64; 3], xn: f64, xt: [f64; 3], mu: f64) -> [f64; 3] {
-    let t = dot(xt, xt).sqrt();
+    let t = norm(xt);
     if t <= mu * xn {
         return [xn * n[0] + xt[0], xn * n[1] + xt[1], xn * n[2] + xt[2]];
     }
@@ -61,7 +57,7 @@ pub fn contact_residual(r: &super::Row, ba: &super::Body, bb: &super::Body) -> [
     let u = relative_velocity(ba, bb, n);
     let un = dot(u, n);
     let ut = [u[0] - un * n[0], u[1] - un * n[1], u[2] - un * n[2]];
-    let ut_norm = dot(ut, ut).sqrt();
+    let ut_norm = norm(ut);
     let pn = dot(r.p, n);
     let rt = [r.p[0] - pn * n[0], r.p[1] - pn * n[1], r.p[2] - pn * n[2]];
     let rn = pn + r.coh;
@@ -86,8 +82,8 @@ pub fn natural_residual(ws: &SolidWorkspace) -> NaturalResidual {
     let (mut sum_f, mut max_f, mut sum_p, mut loaded) = (0.0f64, 0.0f64, 0.0f64, 0u32);
     for r in &ws.rows {
         let f = contact_residual(r, &ws.bodies[r.a as usize], &ws.bodies[r.b as usize]);
-        let fm = dot(f, f).sqrt();
-        let pm = dot(r.p, r.p).sqrt();
+        let fm = norm(f);
+        let pm = norm(r.p);
         sum_f += fm;
         max_f = max_f.max(fm);
         sum_p += pm;
