@@ -431,6 +431,7 @@ impl Runner {
             .map(|(n, d)| (n.to_string(), serde_json::json!(hex(&d))))
             .collect();
         let sp = &self.params.solver;
+        let series = Series::read(&self.out.join("series.csv"));
         let summary = serde_json::json!({
             "scenario": self.scenario.name,
             "scenario_hash": self.scenario_hash,
@@ -461,12 +462,12 @@ impl Runner {
                 "total_sweeps": self.ws.total_sweeps,
                 "mean_sweeps_per_step": if steps > 0 { self.ws.total_sweeps as f64 / steps as f64 } else { 0.0 },
                 "unconverged_steps": self.ws.unconverged_steps,
-                "natural_residual": self.residual_summary(),
+                "natural_residual": self.residual_summary(&series),
             },
             "phases": self.phase_log.iter().map(|(n, s, e)| serde_json::json!({"name": n, "start_step": s, "end_step": e})).collect::<Vec<_>>(),
             "walls": self.wall_names,
-            "triaxial": self.triaxial_summary(),
-            "i1": self.i1_summary(),
+            "triaxial": self.triaxial_summary(&series),
+            "i1": self.i1_summary(&series),
         });
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("json");
@@ -475,23 +476,45 @@ impl Runner {
     }
 }
 
+/// `series.csv` as read back for the summary: the header and each row's fields. A missing or
+/// unreadable file is an empty table (a summary is written even when the run failed early).
+struct Series {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Series {
+    fn read(path: &Path) -> Series {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        let mut lines = text.lines();
+        let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
+        let header = lines.next().map(split).unwrap_or_default();
+        Series {
+            header,
+            rows: lines.map(split).collect(),
+        }
+    }
+
+    fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+}
+
+/// Field `c` of a row, parsed.
+fn field<T: std::str::FromStr>(row: &[String], c: usize) -> Option<T> {
+    row.get(c).and_then(|x| x.parse().ok())
+}
+
 impl Runner {
     /// Criterion i1 over the rows of `series.csv` (null when dry): the largest number of
     /// touching bridge pairs on one grain and the first step at which any appeared — the run's
     /// statement of where the pendular model stopped holding.
-    fn i1_summary(&self) -> Option<serde_json::Value> {
+    fn i1_summary(&self, series: &Series) -> Option<serde_json::Value> {
         self.params.liquid.as_ref()?;
-        let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-        let col = header.iter().position(|h| *h == "i1_pairs")?;
+        let col = series.col("i1_pairs")?;
         let (mut max, mut first, mut rows) = (0u64, None, 0u64);
-        for l in lines {
-            let f: Vec<&str> = l.split(',').collect();
-            let (Some(step), Some(n)) = (
-                f.first().and_then(|x| x.parse::<u64>().ok()),
-                f.get(col).and_then(|x| x.parse::<u64>().ok()),
-            ) else {
+        for f in &series.rows {
+            let (Some(step), Some(n)) = (field::<u64>(f, 0), field::<u64>(f, col)) else {
                 continue;
             };
             rows += 1;
@@ -505,20 +528,13 @@ impl Runner {
 
     /// The natural-map residual (Σ|F|/Σ|P|, see `step::solid::residual`) over the rows of
     /// `series.csv` that have one: mean, median and max, per phase (null without rows).
-    fn residual_summary(&self) -> serde_json::Value {
-        let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-        let col = |n: &str| header.iter().position(|h| *h == n);
-        let (Some(cp), Some(cr)) = (col("phase"), col("natural_residual")) else {
+    fn residual_summary(&self, series: &Series) -> serde_json::Value {
+        let (Some(cp), Some(cr)) = (series.col("phase"), series.col("natural_residual")) else {
             return serde_json::Value::Null;
         };
         let mut per_phase: Vec<Vec<f64>> = vec![Vec::new(); self.params.phases.len()];
-        for l in lines {
-            let f: Vec<&str> = l.split(',').collect();
-            let p = f.get(cp).and_then(|x| x.parse::<usize>().ok());
-            let r = f.get(cr).and_then(|x| x.parse::<f64>().ok());
-            if let (Some(p), Some(r)) = (p, r) {
+        for f in &series.rows {
+            if let (Some(p), Some(r)) = (field::<usize>(f, cp), field::<f64>(f, cr)) {
                 if let Some(v) = per_phase.get_mut(p) {
                     v.push(r);
                 }
@@ -549,7 +565,7 @@ impl Runner {
     /// q_max from the rows of `series.csv` (so a resumed run reports the same as an
     /// uninterrupted one): rows of the shear phase with ε_A in the window. Its standard error
     /// comes from 10 consecutive block means, since neighbouring rows are correlated.
-    fn triaxial_summary(&self) -> serde_json::Value {
+    fn triaxial_summary(&self, series: &Series) -> serde_json::Value {
         let Some(t) = &self.scenario.triaxial else {
             return serde_json::Value::Null;
         };
@@ -558,17 +574,13 @@ impl Runner {
             .phases
             .iter()
             .position(|p| p.name == t.shear_phase);
-        let text = std::fs::read_to_string(self.out.join("series.csv")).unwrap_or_default();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-        let col = |n: &str| header.iter().position(|h| *h == n);
+        let col = |n: &str| series.col(n);
         let (Some(cp), Some(ce), Some(cq)) = (col("phase"), col("eps_a"), col("q")) else {
             return serde_json::Value::Null;
         };
         let mut q = Vec::new();
-        for l in lines {
-            let f: Vec<&str> = l.split(',').collect();
-            let num = |c: usize| f.get(c).and_then(|x| x.parse::<f64>().ok());
+        for f in &series.rows {
+            let num = |c: usize| field::<f64>(f, c);
             if num(cp).map(|p| p as usize) == shear {
                 if let (Some(e), Some(v)) = (num(ce), num(cq)) {
                     if e >= t.window[0] && e <= t.window[1] && v.is_finite() {
