@@ -132,23 +132,40 @@ fn main() {
 
     let pts = packing(5_000, 0.55, 42, true);
     let (mut net, moved, radius) = refresh_setup();
-    let mut times = Vec::new();
-    for r in 0..200 {
-        let p = if r % 2 == 0 { &moved } else { &pts };
+    // The dispatched refresh (AVX2 build where the CPU has it) and the baseline build, whose
+    // results are the same bits; interleaved so machine noise hits both alike.
+    let (mut fast, mut base) = (Vec::new(), Vec::new());
+    for r in 0..400 {
+        let p = if (r / 2) % 2 == 0 { &moved } else { &pts };
         let t0 = Instant::now();
-        let report = net.refresh(p, &radius);
-        times.push(t0.elapsed().as_secs_f64());
+        let report = if r % 2 == 0 {
+            net.refresh(p, &radius)
+        } else {
+            net.refresh_portable(p, &radius)
+        };
+        let dt = t0.elapsed().as_secs_f64();
+        if r % 2 == 0 {
+            fast.push(dt);
+        } else {
+            base.push(dt);
+        }
         let _ = std::hint::black_box(report);
     }
-    let (lo, med, hi) = stats(times);
-    println!(
-        "pore refresh    n={:>6}: {:>7} cells {:>7} faces {:>7} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms",
-        pts.len(),
-        net.topology().num_cells(),
-        net.topology().num_faces(),
-        net.topology().num_edges(),
-        lo * 1e3,
-        med * 1e3,
-        hi * 1e3
-    );
+    let avx2 = std::arch::is_x86_feature_detected!("avx2");
+    for (what, times) in [
+        (if avx2 { "AVX2 build" } else { "dispatched" }, fast),
+        ("baseline build", base),
+    ] {
+        let (lo, med, hi) = stats(times);
+        println!(
+            "pore refresh    n={:>6}: {:>7} cells {:>7} faces {:>7} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms  ({what})",
+            pts.len(),
+            net.topology().num_cells(),
+            net.topology().num_faces(),
+            net.topology().num_edges(),
+            lo * 1e3,
+            med * 1e3,
+            hi * 1e3
+        );
+    }
 }

@@ -182,6 +182,47 @@ fn lattice_digest_is_unchanged() {
     assert_eq!(d, LATTICE);
 }
 
+/// The refresh's AVX2 build (what `refresh` runs where the CPU has AVX2) and its baseline
+/// build give the same bits, for equal and for unequal radii.
+#[test]
+fn simd_and_baseline_refresh_agree_bitwise() {
+    for (n, seed, poly) in [(5_000, 42, false), (3_000, 43, true)] {
+        let pts = packing(n, seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let radius: Vec<f64> = pts
+            .iter()
+            .map(|_| {
+                if poly {
+                    0.7 + 0.35 * unif(&mut rng)
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let tri = Triangulation::build(&pts).expect("triangulates");
+        let mut a = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
+        let mut b = a.clone();
+        let moved: Vec<[f64; 3]> = pts
+            .iter()
+            .map(|p| {
+                let mut d = || (2.0 * unif(&mut rng) - 1.0) * 0.05;
+                [p[0] + d(), p[1] + d(), p[2] + d()]
+            })
+            .collect();
+        let ra = a.refresh(&moved, &radius).expect("refresh");
+        let rb = b.refresh_portable(&moved, &radius).expect("refresh");
+        assert_eq!(ra, rb);
+        assert!(
+            ra.non_delaunay_faces > 0 && ra.poke_through_cells > 0,
+            "{ra:?}"
+        );
+        let (mut ha, mut hb) = (Fnv::new(), Fnv::new());
+        net_digest(&a, &mut ha);
+        net_digest(&b, &mut hb);
+        assert_eq!(ha.0, hb.0, "n = {n}, polydisperse = {poly}");
+    }
+}
+
 const EQUAL_RADII: u64 = 0xfb16_690f_02df_8dfe;
 const POLYDISPERSE: u64 = 0x605e_f707_11d0_8781;
 const LATTICE: u64 = 0xfb41_a864_9c0d_d93c;

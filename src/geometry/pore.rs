@@ -19,6 +19,7 @@
 //! vertices are.
 
 pub mod formulas;
+mod lanes;
 mod passes;
 
 use crate::geometry::delaunay::{Triangulation, NONE};
@@ -302,23 +303,76 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
     ) -> Result<RefreshReport, PoreError> {
+        self.refresh_with(pos, radius, simd_refresh_available())
+    }
+
+    /// [`PoreNetwork::refresh`] in the baseline instruction-set build whatever the CPU: the same
+    /// bits as the AVX2 build (public for the test and the benchmark that compare them).
+    #[doc(hidden)]
+    pub fn refresh_portable<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+    ) -> Result<RefreshReport, PoreError> {
+        self.refresh_with(pos, radius, false)
+    }
+
+    fn refresh_with<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        avx2: bool,
+    ) -> Result<RefreshReport, PoreError> {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
-        // One radius for every grain (the common monodisperse case): the passes read it as a
-        // constant instead of gathering it per vertex. Same values, so the same bits.
-        let rep = match radius.first() {
-            Some(&r0) if radius.iter().all(|&r| r == r0) => self.refresh_passes(pos, move |_| r0),
-            _ => self.refresh_passes(pos, |v| radius[v as usize]),
+        let rep = if avx2 {
+            // SAFETY: `avx2` is true only when the CPU has AVX2 (`simd_refresh_available`).
+            unsafe { self.refresh_avx2(pos, radius) }
+        } else {
+            self.refresh_baseline(pos, radius)
         };
         self.last = rep;
         Ok(rep)
     }
 
+    /// The refresh compiled for the baseline instruction set (SSE2 on x86-64: two lanes).
+    #[inline(never)]
+    fn refresh_baseline<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
+        self.refresh_radii(pos, radius)
+    }
+
+    /// The refresh compiled with AVX2: the lane loops of the cell and face passes run four
+    /// cells per instruction instead of two. IEEE operations round the same at any vector
+    /// width and the compiler neither reassociates nor fuses, so the results are bitwise those
+    /// of `refresh_baseline` (`tests/network_digest.rs`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline(never)]
+    fn refresh_avx2<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
+        self.refresh_radii(pos, radius)
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    unsafe fn refresh_avx2<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
+        self.refresh_radii(pos, radius)
+    }
+
+    /// One radius for every grain (the common monodisperse case): the passes read it as a
+    /// constant instead of gathering it per vertex. Same values, so the same bits.
+    #[inline(always)]
+    fn refresh_radii<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
+        match radius.first() {
+            Some(&r0) if radius.iter().all(|&r| r == r0) => self.refresh_passes(pos, move |_| r0),
+            _ => self.refresh_passes(pos, |v| radius[v as usize]),
+        }
+    }
+
     /// The refresh passes, with `rad(v)` the radius of grain v. Edges first, then faces, then
     /// cells: each length and face area is computed once and read by the (five or so) cells
-    /// sharing it. Each pass is its own function so profiles attribute costs, and writes through
-    /// zipped iterators or re-sliced outputs so they need no bounds checks.
+    /// sharing it. The passes write through zipped iterators or re-sliced outputs so they need
+    /// no bounds checks; they are inlined into the two instruction-set builds above, so a
+    /// profile attributes their cost to `refresh_avx2` / `refresh_baseline`.
     #[inline(always)]
     fn refresh_passes<P: Point3>(
         &mut self,
@@ -458,6 +512,18 @@ pub enum NetworkError {
     Delaunay(#[from] crate::geometry::delaunay::DelaunayError),
     #[error(transparent)]
     Pore(#[from] PoreError),
+}
+
+/// Whether [`PoreNetwork::refresh`] takes its AVX2 build (detected once, then a cached load).
+fn simd_refresh_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreError> {

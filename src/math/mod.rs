@@ -4,6 +4,8 @@
 //! FMA by rustc, so bit-portable. Transcendentals come from the `libm` crate, never from `std`
 //! (glibc chooses FMA code paths by CPU, which would make results machine-dependent).
 
+pub mod fdlibm_atan2;
+
 pub type Vec3 = nalgebra::Vector3<f64>;
 
 /// `x + 0.0` maps `-0.0` to `+0.0` and leaves every other value unchanged, so the saved state

@@ -285,7 +285,13 @@ pub(crate) fn solid_angle_product(l: [f64; 6], n: f64, lmax: f64) -> (f64, f64) 
 /// Grain volume of an equal-radii cell from [`solid_angle_product`].
 #[inline(always)]
 pub(crate) fn equal_sector_volume(re: f64, im: f64, r: f64) -> f64 {
-    let omega_sum = 2.0 * math::atan2(im, re);
+    equal_sector_volume_from_arg(math::atan2(im, re), r)
+}
+
+/// [`equal_sector_volume`] from the argument of the product, Σ Ω_v / 2.
+#[inline(always)]
+pub(crate) fn equal_sector_volume_from_arg(half_sum: f64, r: f64) -> f64 {
+    let omega_sum = 2.0 * half_sum;
     omega_sum * r * r * r / 3.0
 }
 
@@ -354,13 +360,30 @@ fn orient_exact(p: [Vec3; 4]) -> f64 {
 pub fn face_hot(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
     if r[0] == r[1] && r[1] == r[2] {
         let b = FaceBase::new(p);
-        // The angles of a triangle sum to π.
-        let sectors = 0.5 * PI * r[0] * r[0];
-        let rcc = (b.lu2 * b.lv2 * b.lw2).sqrt() / (2.0 * b.nn);
-        face_finish(p, r, &b, sectors, rcc - r[0])
+        face_finish_equal(|| p, r[0], &b, equal_circumradius(&b))
     } else {
         face_hot_unequal(p, r)
     }
+}
+
+/// Circumradius of the throat triangle, |u||v||w| / (2|u × v|).
+#[inline(always)]
+pub(crate) fn equal_circumradius(b: &FaceBase) -> f64 {
+    (b.lu2 * b.lv2 * b.lw2).sqrt() / (2.0 * b.nn)
+}
+
+/// [`face_finish`] for three equal radii `r`, from the circumradius `rcc`; `p()` is read only
+/// for the rare exact poke-through test.
+#[inline(always)]
+pub(crate) fn face_finish_equal(
+    p: impl FnOnce() -> [Vec3; 3],
+    r: f64,
+    b: &FaceBase,
+    rcc: f64,
+) -> FaceHot {
+    // The angles of a triangle sum to π.
+    let sectors = 0.5 * PI * r * r;
+    face_finish(p, [r; 3], b, sectors, rcc - r)
 }
 
 #[inline(never)]
@@ -370,24 +393,25 @@ fn face_hot_unequal(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
     let a1 = math::atan2(b.nn, -b.u.dot(&b.w));
     let a2 = PI - a0 - a1;
     let sectors = 0.5 * (a0 * r[0] * r[0] + a1 * r[1] * r[1] + a2.max(0.0) * r[2] * r[2]);
-    face_finish(p, r, &b, sectors, apollonius_inner(p, r))
+    face_finish(|| p, r, &b, sectors, apollonius_inner(p, r))
 }
 
 /// Side vectors, normal and squared lengths of a throat triangle.
-struct FaceBase {
-    u: Vec3,
-    v: Vec3,
-    w: Vec3,
-    n2: f64,
-    nn: f64,
-    lu2: f64,
-    lv2: f64,
-    lw2: f64,
+#[derive(Clone, Copy)]
+pub(crate) struct FaceBase {
+    pub u: Vec3,
+    pub v: Vec3,
+    pub w: Vec3,
+    pub n2: f64,
+    pub nn: f64,
+    pub lu2: f64,
+    pub lv2: f64,
+    pub lw2: f64,
 }
 
 impl FaceBase {
     #[inline(always)]
-    fn new(p: [Vec3; 3]) -> Self {
+    pub(crate) fn new(p: [Vec3; 3]) -> Self {
         let u = p[1] - p[0];
         let v = p[2] - p[0];
         let w = p[2] - p[1];
@@ -406,8 +430,15 @@ impl FaceBase {
 }
 
 /// Area, clamped void area and poke-through flag, given the grain sectors and throat radius.
+/// Reads `b`'s scalars only (not its side vectors) and `p()` only for the rare exact test.
 #[inline(always)]
-fn face_finish(p: [Vec3; 3], r: [f64; 3], b: &FaceBase, sectors: f64, throat: f64) -> FaceHot {
+fn face_finish(
+    p: impl FnOnce() -> [Vec3; 3],
+    r: [f64; 3],
+    b: &FaceBase,
+    sectors: f64,
+    throat: f64,
+) -> FaceHot {
     let area = 0.5 * b.nn;
     let mut flags = 0u8;
     let raw = area - sectors;
@@ -425,7 +456,7 @@ fn face_finish(p: [Vec3; 3], r: [f64; 3], b: &FaceBase, sectors: f64, throat: f6
             mask |= 1 << i;
         }
     }
-    if mask != 0 && face_poke_exact(p, r, mask) {
+    if mask != 0 && face_poke_exact(p(), r, mask) {
         flags |= FACE_POKE_THROUGH;
     }
     FaceHot {

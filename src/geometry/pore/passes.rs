@@ -1,6 +1,7 @@
 //! The passes of [`PoreNetwork::refresh`](super::PoreNetwork::refresh): edges, faces, cells,
 //! local Delaunay check. `rad(v)` is the radius of grain v.
 
+use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, CH};
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_POKE_THROUGH,
@@ -8,7 +9,7 @@ use super::{
 use crate::geometry::delaunay::{Triangulation, NONE};
 use crate::math::Vec3;
 
-#[inline(never)]
+#[inline(always)]
 pub(super) fn refresh_edges<P: Point3>(
     t: &Triangulation,
     pos: &[P],
@@ -24,38 +25,56 @@ pub(super) fn refresh_edges<P: Point3>(
 }
 
 /// Face pass; returns the number of poke-through faces.
-#[inline(never)]
+#[inline(always)]
 pub(super) fn refresh_faces<P: Point3>(
     t: &Triangulation,
     pos: &[P],
     rad: impl Fn(u32) -> f64,
     f: &mut FaceArrays,
 ) -> u32 {
+    let nf = t.faces.len();
+    let faces = &t.faces[..nf];
+    let (area, void_area) = (&mut f.area[..nf], &mut f.void_area[..nf]);
+    let (throat, flags) = (&mut f.throat_radius[..nf], &mut f.flags[..nf]);
+    let gather = |tri: [u32; 3]| tri.map(|v| pos[v as usize].vec3());
+    let (mut lin, mut lout) = (FaceIn::new(), FaceOut::new());
     let mut poke = 0;
-    let out = f
-        .area
-        .iter_mut()
-        .zip(f.void_area.iter_mut())
-        .zip(f.throat_radius.iter_mut().zip(f.flags.iter_mut()));
-    for (tri, ((area, void_area), (throat, flags))) in t.faces.iter().zip(out) {
-        let p = tri.map(|v| pos[v as usize].vec3());
-        let r = tri.map(&rad);
-        let h = formulas::face_hot(p, r);
-        *area = h.area;
-        *void_area = h.void_area;
-        *throat = h.throat_radius;
-        *flags = h.flags;
-        poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
+    let mut base = 0;
+    while base < nf {
+        let m = (nf - base).min(CH);
+        for j in 0..m {
+            for (v, &g) in faces[base + j].iter().enumerate() {
+                let q = pos[g as usize].vec3();
+                lin.p[v][0][j] = q.x;
+                lin.p[v][1][j] = q.y;
+                lin.p[v][2][j] = q.z;
+            }
+        }
+        lanes::face_lanes(&lin, &mut lout);
+        for j in 0..m {
+            let i = base + j;
+            let tri = faces[i];
+            let r = tri.map(&rad);
+            let h = if r[0] == r[1] && r[1] == r[2] {
+                formulas::face_finish_equal(|| gather(tri), r[0], &lout.base(j), lout.rcc[j])
+            } else {
+                formulas::face_hot(gather(tri), r)
+            };
+            (area[i], void_area[i], throat[i], flags[i]) =
+                (h.area, h.void_area, h.throat_radius, h.flags);
+            poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
+        }
+        base += m;
     }
     poke
 }
 
-/// Cell pass: the pieces of [`formulas::cell_hot_with`] (same operations, same bits), in two
-/// loops: this one stores everything but what needs the one `atan2` of an equal-radii cell, and
-/// parks that call's arguments in the output arrays (no scratch allocation); [`finish_cells`]
-/// then makes the calls. The rare exact tests (near-flat sign, poke-through distance) re-read
-/// the positions out of line.
-#[inline(never)]
+/// Cell pass: the pieces of [`formulas::cell_hot_with`] (same operations, same bits), chunk by
+/// chunk: gather a chunk into lane arrays, run its arithmetic lane-wise (SIMD) in
+/// [`lanes::cell_lanes`], including the one `atan2` of an equal-radii cell, then set flags, store
+/// and count per cell. The rare exact tests (near-flat sign, poke-through distance) and the
+/// library `atan2` outside the lane domain run out of line.
+#[inline(always)]
 pub(super) fn refresh_cells<P: Point3>(
     t: &Triangulation,
     pos: &[P],
@@ -73,84 +92,71 @@ pub(super) fn refresh_cells<P: Point3>(
     let (centre, circumradius) = (&mut c.circumcentre[..nc], &mut c.circumradius[..nc]);
     let pore_radius = &mut c.pore_radius[..nc];
     let gather = |w: [u32; 4]| w.map(|v| pos[v as usize].vec3());
-    for i in 0..nc {
-        let w = cells[i];
-        let p = gather(w);
-        let (cc, det) = formulas::circumcentre(p[0], p[1], p[2], p[3]);
-        // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
-        let v6 = -det;
-        let cr = (cc - p[0]).norm();
-        centre[i] = [cc.x, cc.y, cc.z];
-        circumradius[i] = cr;
-        let r = w.map(&rad);
-        pore_radius[i] = cr - formulas::max_radius(r);
-        let l = cell_edges[i].map(|ei| e.length[ei as usize]);
-        let lmax = formulas::max_length(l);
-        let n = v6.abs();
-        let equal = r[0] == r[1] && r[1] == r[2] && r[2] == r[3];
-        let mut fl =
-            formulas::inverted_flag(v6, lmax, || gather(w)) | formulas::overlap_flag(l, r, equal);
-        let face2 = cell_faces[i].map(|fi| {
-            let a2 = 2.0 * f.area[fi as usize];
-            a2 * a2
-        });
-        let mask = formulas::poke_candidates(n, r, face2);
-        if mask != 0 && formulas::poke_exact(gather(w), r, mask) {
-            fl |= CELL_POKE_THROUGH;
+    let (mut lin, mut lout) = (CellIn::new(), CellOut::new());
+    let mut base = 0;
+    while base < nc {
+        let m = (nc - base).min(CH);
+        for j in 0..m {
+            let i = base + j;
+            for (v, &g) in cells[i].iter().enumerate() {
+                let q = pos[g as usize].vec3();
+                lin.p[v][0][j] = q.x;
+                lin.p[v][1][j] = q.y;
+                lin.p[v][2][j] = q.z;
+            }
+            for (k, &ei) in cell_edges[i].iter().enumerate() {
+                lin.l[k][j] = e.length[ei as usize];
+            }
+            for (k, &fi) in cell_faces[i].iter().enumerate() {
+                lin.area[k][j] = f.area[fi as usize];
+            }
         }
-        volume[i] = n;
-        if equal {
-            let (re, im) = formulas::solid_angle_product(l, n, lmax);
-            grain_volume[i] = re;
-            pore_volume[i] = im;
-            fl |= PENDING_ATAN2;
-        } else {
-            grain_volume[i] = formulas::unequal_sector_volume(l, n, r);
+        lanes::cell_lanes(&lin, &mut lout);
+        for j in 0..m {
+            let i = base + j;
+            let w = cells[i];
+            // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
+            let v6 = -lout.det[j];
+            let cr = lout.circumradius[j];
+            centre[i] = [lout.centre[0][j], lout.centre[1][j], lout.centre[2][j]];
+            circumradius[i] = cr;
+            let r = w.map(&rad);
+            pore_radius[i] = cr - formulas::max_radius(r);
+            let l = [0, 1, 2, 3, 4, 5].map(|k| lin.l[k][j]);
+            let lmax = lout.lmax[j];
+            let n = v6.abs();
+            let equal = r[0] == r[1] && r[1] == r[2] && r[2] == r[3];
+            let mut fl = formulas::inverted_flag(v6, lmax, || gather(w))
+                | formulas::overlap_flag(l, r, equal);
+            let face2 = [0, 1, 2, 3].map(|k| lout.face2[k][j]);
+            let mask = formulas::poke_candidates(n, r, face2);
+            if mask != 0 && formulas::poke_exact(gather(w), r, mask) {
+                fl |= CELL_POKE_THROUGH;
+            }
+            let gv = if equal {
+                let arg = match lout.arg[j] {
+                    a if a.is_nan() => libm::atan2(lout.im[j], lout.re[j]),
+                    a => a,
+                };
+                formulas::equal_sector_volume_from_arg(arg, r[0])
+            } else {
+                formulas::unequal_sector_volume(l, n, r)
+            };
+            let (v, pv, clamped) = formulas::cell_volumes(n, gv);
+            fl |= clamped;
+            (volume[i], grain_volume[i], pore_volume[i], flags_out[i]) = (v, gv, pv, fl);
+            rep.inverted_cells += u32::from(fl & CELL_INVERTED != 0);
+            rep.poke_through_cells += u32::from(fl & CELL_POKE_THROUGH != 0);
+            rep.clamped_cells += u32::from(fl & CELL_CLAMPED != 0);
+            rep.overlap_cells += u32::from(fl & CELL_OVERLAP != 0);
         }
-        flags_out[i] = fl;
-    }
-    finish_cells(t, rad, c, rep);
-}
-
-/// Temporary `flags` bit of the cell pass: the cell's grain volume still needs its `atan2`
-/// (equal radii); meanwhile `grain_volume` / `pore_volume` hold the (re, im) of the solid-angle
-/// product and `volume` holds N = |6V|. Cleared by [`finish_cells`].
-const PENDING_ATAN2: u8 = 0x80;
-
-/// Second loop of the cell pass: the `atan2` of each pending cell, back to back (independent
-/// calls that overlap in the pipeline, instead of one long latency chain inside each cell's
-/// work), then the volumes, the clamping and the counters, as in [`formulas::cell_hot_with`].
-#[inline(always)]
-fn finish_cells(
-    t: &Triangulation,
-    rad: impl Fn(u32) -> f64,
-    c: &mut CellArrays,
-    rep: &mut RefreshReport,
-) {
-    let out = c
-        .volume
-        .iter_mut()
-        .zip(c.grain_volume.iter_mut())
-        .zip(c.pore_volume.iter_mut().zip(c.flags.iter_mut()));
-    for (w, ((vol, g), (pv, fl))) in t.cells.iter().zip(out) {
-        let gv = if *fl & PENDING_ATAN2 != 0 {
-            formulas::equal_sector_volume(*g, *pv, rad(w[0]))
-        } else {
-            *g
-        };
-        let (v, p, clamped) = formulas::cell_volumes(*vol, gv);
-        let f = (*fl & !PENDING_ATAN2) | clamped;
-        (*vol, *g, *pv, *fl) = (v, gv, p, f);
-        rep.inverted_cells += u32::from(f & CELL_INVERTED != 0);
-        rep.poke_through_cells += u32::from(f & CELL_POKE_THROUGH != 0);
-        rep.clamped_cells += u32::from(f & CELL_CLAMPED != 0);
-        rep.overlap_cells += u32::from(f & CELL_OVERLAP != 0);
+        base += m;
     }
 }
 
 /// Interior faces whose far vertex lies strictly inside the circumsphere of the face's lower
 /// cell.
-#[inline(never)]
+#[inline(always)]
 pub(super) fn count_non_delaunay<P: Point3>(
     t: &Triangulation,
     face_far: &[u32],
