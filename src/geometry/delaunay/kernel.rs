@@ -46,28 +46,34 @@ pub struct Kernel<'a> {
     cavity: Vec<u32>,
     boundary: Vec<(u32, u8)>,
     /// Open-addressing table pairing the new tets across their faces through q, keyed by the
-    /// directed edge those faces share with the cavity boundary (see [`NEW_FACES`]). Only
+    /// directed edge each such face shares with the cavity boundary (see [`NEW_FACES`]). Only
     /// looked up, never iterated, so the hash does not influence any result.
     /// An entry is live only while its stamp equals the current insertion's epoch, so the table
     /// never needs clearing.
     table: Vec<Link>,
+    /// The new tets of the current insertion and the slot of the inserted point in each.
+    fresh: Vec<(u32, u8)>,
 }
 
-/// Entry of the link table: edge key, the new tet and its slot opposite the face, the epoch.
+/// Entry of the link table: directed edge key, the new tet holding it, the epoch.
 #[derive(Clone, Copy)]
 struct Link {
     key: u64,
     tet: u32,
     stamp: u32,
-    slot: u8,
 }
 
 const NO_LINK: Link = Link {
     key: 0,
     tet: 0,
     stamp: 0,
-    slot: 0,
 };
+
+/// Table slot of a directed edge key (multiplicative hashing: the high bits of the product).
+#[inline(always)]
+fn slot_hash(key: u64, mask: usize) -> usize {
+    (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask
+}
 
 /// `NEW_FACES[k]`: for a new tet whose slot k holds the inserted point, each face through that
 /// point as (opposite slot j, the two other slots s0, s1), with (k, j, s0, s1) an even
@@ -112,7 +118,8 @@ impl<'a> Kernel<'a> {
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            table: vec![NO_LINK; 256],
+            table: vec![NO_LINK; 1024],
+            fresh: Vec::new(),
         };
         if k.orient(first) < 0.0 {
             first.swap(2, 3);
@@ -332,12 +339,16 @@ impl<'a> Kernel<'a> {
         while let Some(t) = self.stack.pop() {
             self.cavity.push(t);
             let nb = self.t[t as usize].nb;
-            for k in 0..4u8 {
+            let ms = nb.map(|u| self.mark[u as usize]);
+            // Neighbours not yet in the cavity, as a bit set: whether a neighbour is already in
+            // is a coin flip, so testing it slot by slot mispredicts; walking the set bits costs
+            // one loop exit instead. A tet's four neighbours are distinct, so `ms` stays valid.
+            let mut todo = (0..4).fold(0u8, |acc, k| acc | (u8::from(ms[k] != ein) << k));
+            while todo != 0 {
+                let k = todo.trailing_zeros() as u8;
+                todo &= todo - 1;
                 let u = nb[k as usize];
-                let m = self.mark[u as usize];
-                if m == ein {
-                    continue;
-                }
+                let m = ms[k as usize];
                 if m != eout && self.conflicts(u, pi, q) {
                     self.mark[u as usize] = ein;
                     self.stack.push(u);
@@ -350,14 +361,16 @@ impl<'a> Kernel<'a> {
 
         // One new tet per boundary face: the cavity tet with the face's opposite vertex replaced
         // by q (same side of the face, so the orientation stays positive).
-        // Each boundary face contributes 3 edge keys, each shared by exactly 2 faces.
-        let need = (3 * self.boundary.len()).next_power_of_two().max(256);
+        // Each boundary face contributes 3 directed edge keys, each edge occurring once in each
+        // direction. Pairing in two passes (insert every key, then look up every reverse key)
+        // keeps the probe loops predictable: a single pass that either finds the partner or
+        // parks the key branches on a coin flip per face. Load factor at most 1/4.
+        let need = (12 * self.boundary.len()).next_power_of_two().max(1024);
         if self.table.len() < need {
             self.table = vec![NO_LINK; need];
         }
         let mask = self.table.len() - 1;
-        let mut paired = 0usize;
-        let mut links = 0usize;
+        self.fresh.clear();
         // The next hint: the last new finite tet, else the last new tet.
         let (mut last_finite, mut last_new) = (None, None);
         for bi in 0..self.boundary.len() {
@@ -372,47 +385,57 @@ impl<'a> Kernel<'a> {
             n[k] = outer;
             self.t[nt as usize].nb = n;
             self.mark[nt as usize] = 0;
-            if let Some(j) = self.t[outer as usize].nb.iter().position(|&x| x == t) {
+            // The outer tet's slot facing t, found without a search loop (its position is a
+            // coin flip for the branch predictor).
+            let onb = self.t[outer as usize].nb;
+            let j = usize::from(onb[1] == t)
+                + 2 * usize::from(onb[2] == t)
+                + 3 * usize::from(onb[3] == t);
+            if onb[j] == t {
                 self.t[outer as usize].nb[j] = nt;
             }
-            for &(j, s0, s1) in &NEW_FACES[k] {
-                // Face opposite slot j holds q and the boundary edge a → b; the tet across
-                // holds it as b → a. Both directions hash to the same probe chain (the hash
-                // is symmetric), so one walk along it either finds the partner or an empty
-                // slot to park this face in.
-                let (a, b) = (u64::from(w[s0 as usize]), u64::from(w[s1 as usize]));
-                let key = (a << 32) | b;
-                let partner = (b << 32) | a;
-                let mut h = ((a + b).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+            for &(_, s0, s1) in &NEW_FACES[k] {
+                let key = (u64::from(w[s0 as usize]) << 32) | u64::from(w[s1 as usize]);
+                let mut h = slot_hash(key, mask);
+                while self.table[h].stamp == ein {
+                    h = (h + 1) & mask;
+                }
+                self.table[h] = Link {
+                    key,
+                    tet: nt,
+                    stamp: ein,
+                };
+            }
+            self.fresh.push((nt, k as u8));
+            if !w.contains(&INF) {
+                last_finite = Some(nt);
+            }
+            last_new = Some(nt);
+        }
+        // Face opposite slot j holds q and the boundary edge a → b; the tet across holds it as
+        // b → a.
+        let mut paired = 0usize;
+        for fi in 0..self.fresh.len() {
+            let (nt, k) = self.fresh[fi];
+            let w = self.t[nt as usize].v;
+            for &(j, s0, s1) in &NEW_FACES[k as usize] {
+                let partner = (u64::from(w[s1 as usize]) << 32) | u64::from(w[s0 as usize]);
+                let mut h = slot_hash(partner, mask);
                 loop {
                     let l = self.table[h];
                     if l.stamp != ein {
-                        self.table[h] = Link {
-                            key,
-                            tet: nt,
-                            stamp: ein,
-                            slot: j,
-                        };
-                        links += 1;
                         break;
                     }
                     if l.key == partner {
-                        // Each directed edge occurs once, so the entry is never looked up
-                        // again; it stays in place and keeps the probe chain intact.
                         self.t[nt as usize].nb[j as usize] = l.tet;
-                        self.t[l.tet as usize].nb[l.slot as usize] = nt;
                         paired += 1;
                         break;
                     }
                     h = (h + 1) & mask;
                 }
             }
-            if !w.contains(&INF) {
-                last_finite = Some(nt);
-            }
-            last_new = Some(nt);
         }
-        if 2 * paired != 3 * self.boundary.len() || links != paired {
+        if paired != 3 * self.boundary.len() {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: cavity boundary is not closed"
             )));

@@ -30,13 +30,13 @@ pub fn hilbert_key(mut x: [u32; 3], bits: u32) -> u64 {
     while q > 1 {
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            // Branch-free form of: if bit q of x[i] is set, invert the low bits of x[0], else
+            // exchange them between x[0] and x[i] (for i = 0 the exchange is a no-op). The
+            // bits are coin flips, so a branch here mispredicts half the time.
+            let set = 0u32.wrapping_sub(u32::from(x[i] & q != 0));
+            let t = (x[0] ^ x[i]) & p;
+            x[0] ^= (p & set) | (t & !set);
+            x[i] ^= t & !set;
         }
         q >>= 1;
     }
@@ -45,9 +45,7 @@ pub fn hilbert_key(mut x: [u32; 3], bits: u32) -> u64 {
     let mut t = 0u32;
     q = m;
     while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
+        t ^= (q - 1) & 0u32.wrapping_sub(u32::from(x[2] & q != 0));
         q >>= 1;
     }
     for xi in x.iter_mut() {

@@ -8,34 +8,46 @@ use super::predicates::c3;
 use super::{DelaunayError, Triangulation, NONE};
 use robust::{insphere, orient3d};
 
-/// Sorts `v` in place, applying the same swaps to `nb`, and returns whether an odd number of
-/// swaps was needed.
+/// Compare-exchange of slots i < j of `v` (and the same move on `nb`), as selects rather than
+/// branches: on shuffled ids the comparisons are coin flips, and mispredicted branches cost
+/// more than the sort itself. Returns whether it swapped.
+#[inline(always)]
+fn cmp_swap(v: &mut [u32; 4], nb: &mut [u32; 4], i: usize, j: usize) -> bool {
+    let s = v[i] > v[j];
+    let m = 0u32.wrapping_sub(u32::from(s));
+    let d = (v[i] ^ v[j]) & m;
+    v[i] ^= d;
+    v[j] ^= d;
+    let d = (nb[i] ^ nb[j]) & m;
+    nb[i] ^= d;
+    nb[j] ^= d;
+    s
+}
+
+/// Sorts `v` in place (distinct values), applying the same permutation to `nb`, and returns
+/// whether it is odd. A five-comparator sorting network: the sorting permutation of distinct
+/// values is unique, so this is the same result as any other sort, and its parity is the
+/// parity of the number of exchanges.
+#[inline(always)]
 fn sort4_parity_with(v: &mut [u32; 4], nb: &mut [u32; 4]) -> bool {
     let mut odd = false;
-    for i in 1..4 {
-        let mut j = i;
-        while j > 0 && v[j - 1] > v[j] {
-            v.swap(j - 1, j);
-            nb.swap(j - 1, j);
-            odd = !odd;
-            j -= 1;
-        }
+    for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+        odd ^= cmp_swap(v, nb, i, j);
     }
     odd
 }
 
-/// Sorts `v` in place and returns whether an odd number of swaps was needed.
+/// Sorts `v` in place (distinct values) and returns whether the permutation was odd.
+#[inline(always)]
 fn sort4_parity(v: &mut [u32; 4]) -> bool {
-    let mut odd = false;
-    for i in 1..4 {
-        let mut j = i;
-        while j > 0 && v[j - 1] > v[j] {
-            v.swap(j - 1, j);
-            odd = !odd;
-            j -= 1;
-        }
-    }
-    odd
+    let mut nb = [0u32; 4];
+    sort4_parity_with(v, &mut nb)
+}
+
+/// Slot of vertex `x` in cell `w` (which holds it), computed without a search loop.
+#[inline(always)]
+fn slot_of(w: &[u32; 4], x: u32) -> usize {
+    usize::from(w[1] == x) + 2 * usize::from(w[2] == x) + 3 * usize::from(w[3] == x)
 }
 
 /// Local edge index of the slot pair (i, j), in `LOCAL_EDGES` order (diagonal unused).
@@ -67,15 +79,7 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     drop(fill);
     for a in 0..n as usize {
         let bucket = &mut keyed[start[a] as usize..start[a + 1] as usize];
-        for i in 1..bucket.len() {
-            let x = bucket[i];
-            let mut j = i;
-            while j > 0 && (bucket[j - 1].0, bucket[j - 1].1) > (x.0, x.1) {
-                bucket[j] = bucket[j - 1];
-                j -= 1;
-            }
-            bucket[j] = x;
-        }
+        small_sort_by_key(bucket, |e| (u128::from(e.0) << 32) | u128::from(e.1));
     }
     drop(start);
     let mut map = vec![NONE; k.t.len()];
@@ -222,17 +226,15 @@ fn number_faces(
     // Stored cells are sorted but for a possible swap of the last two slots, so the face
     // opposite slot j has lowest vertex w[1] (j = 0) or w[0], and its other two vertices are
     // (min, max) of the remaining pair.
-    let owner = |c: usize, j: usize| {
-        let u = nbs[c][j];
-        u == NONE || u as usize > c
-    };
+    // NONE (a hull face) is above every cell id.
+    let owner = |c: usize, j: usize| nbs[c][j] as usize > c;
     let lowest = |w: &[u32; 4], j: usize| if j == 0 { w[1] } else { w[0] };
     let mut start = vec![0u32; n as usize + 1];
+    // Ownership is a coin flip per slot, so both loops count and place without branching on
+    // it: a non-owner slot adds 0 and parks its entry in a spare last element.
     for (c, w) in cells.iter().enumerate() {
         for j in 0..4 {
-            if owner(c, j) {
-                start[lowest(w, j) as usize + 1] += 1;
-            }
+            start[lowest(w, j) as usize + 1] += u32::from(owner(c, j));
         }
     }
     for i in 0..n as usize {
@@ -240,20 +242,19 @@ fn number_faces(
     }
     let nf = start[n as usize] as usize;
     let mut fill = start.clone();
-    let mut keyed = vec![(0u64, 0u32, 0u8); nf];
+    let mut keyed = vec![(0u64, 0u32, 0u8); nf + 1];
     for (c, w) in cells.iter().enumerate() {
         for j in 0..4 {
-            if !owner(c, j) {
-                continue;
-            }
+            let own = owner(c, j);
             let (b, d) = match j {
                 0 | 1 => (w[2].min(w[3]), w[2].max(w[3])),
                 2 => (w[1], w[3]),
                 _ => (w[1], w[2]),
             };
             let slot = &mut fill[lowest(w, j) as usize];
-            keyed[*slot as usize] = ((u64::from(b) << 32) | u64::from(d), c as u32, j as u8);
-            *slot += 1;
+            let dst = if own { *slot as usize } else { nf };
+            keyed[dst] = ((u64::from(b) << 32) | u64::from(d), c as u32, j as u8);
+            *slot += u32::from(own);
         }
     }
     drop(fill);
@@ -290,8 +291,42 @@ fn number_faces(
     Ok((faces, face_cells, cell_faces))
 }
 
-/// Sorts a short slice by a unique integer key. Per-vertex lists hold a few dozen entries,
-/// where this beats the general-purpose sort by a wide margin.
+/// Sorts a short slice by a unique integer key. Per-vertex lists hold a few dozen entries at
+/// most: up to [`RANK_SORT_MAX`] each element's final place is its rank (the number of smaller
+/// keys), counted without branches; a comparison sort on shuffled ids mispredicts about one
+/// branch per element. Longer lists (rare) take an insertion sort.
+fn small_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u128) {
+    let n = v.len();
+    if n < 2 {
+        return;
+    }
+    if n > RANK_SORT_MAX {
+        for i in 1..n {
+            let x = v[i];
+            let kx = key(&x);
+            let mut j = i;
+            while j > 0 && key(&v[j - 1]) > kx {
+                v[j] = v[j - 1];
+                j -= 1;
+            }
+            v[j] = x;
+        }
+        return;
+    }
+    let mut keys = [0u128; RANK_SORT_MAX];
+    let mut tmp = [v[0]; RANK_SORT_MAX];
+    for i in 0..n {
+        keys[i] = key(&v[i]);
+        tmp[i] = v[i];
+    }
+    for i in 0..n {
+        let ki = keys[i];
+        let rank: usize = keys[..n].iter().map(|&kj| usize::from(kj < ki)).sum();
+        v[rank] = tmp[i];
+    }
+}
+
+/// Insertion sort of a short slice by a unique integer key.
 fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
     for i in 1..v.len() {
         let x = v[i];
@@ -304,6 +339,9 @@ fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
         v[j] = x;
     }
 }
+
+/// Longest list sorted by rank in [`small_sort_by_key`].
+const RANK_SORT_MAX: usize = 48;
 
 /// The ring of cells around one edge.
 struct Ring<'a> {
@@ -378,8 +416,7 @@ impl Ring<'_> {
 /// Also returns the local edge index of (a, b) in cell `c` (`LOCAL_EDGES` order).
 fn step(cells: &[[u32; 4]], nbs: &[[u32; 4]], c: u32, a: u32, b: u32, forward: bool) -> (u32, u8) {
     let w = cells[c as usize];
-    let ia = w.iter().position(|&v| v == a).unwrap_or(0);
-    let ib = w.iter().position(|&v| v == b).unwrap_or(1);
+    let (ia, ib) = (slot_of(&w, a), slot_of(&w, b));
     let (ix, iy) = RING_SLOTS[ia][ib];
     let next = if forward {
         nbs[c as usize][iy as usize]
