@@ -301,16 +301,7 @@ fn small_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u128) {
         return;
     }
     if n > RANK_SORT_MAX {
-        for i in 1..n {
-            let x = v[i];
-            let kx = key(&x);
-            let mut j = i;
-            while j > 0 && key(&v[j - 1]) > kx {
-                v[j] = v[j - 1];
-                j -= 1;
-            }
-            v[j] = x;
-        }
+        insertion_sort_by_key(v, key);
         return;
     }
     let mut keys = [0u128; RANK_SORT_MAX];
@@ -327,7 +318,7 @@ fn small_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u128) {
 }
 
 /// Insertion sort of a short slice by a unique integer key.
-fn insertion_sort_by_key<T: Copy>(v: &mut [T], key: impl Fn(&T) -> u64) {
+fn insertion_sort_by_key<T: Copy, K: Ord>(v: &mut [T], key: impl Fn(&T) -> K) {
     for i in 1..v.len() {
         let x = v[i];
         let kx = key(&x);
