@@ -134,7 +134,7 @@ impl Triangulation {
                 k.insert(i)?;
             }
         }
-        topology::assemble(pts, &k)
+        topology::assemble(pts, k)
     }
 
     pub fn num_cells(&self) -> usize {

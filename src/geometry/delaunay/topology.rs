@@ -53,7 +53,11 @@ fn slot_of(w: &[u32; 4], x: u32) -> usize {
 /// Local edge index of the slot pair (i, j), in `LOCAL_EDGES` order (diagonal unused).
 const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [2, 4, 5, 6]];
 
-pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation, DelaunayError> {
+/// Takes the kernel by value: its tet pool (about 7 × 32 bytes per point) is freed as soon as
+/// the cells are read out of it, so the allocator can hand that memory to the face and edge
+/// tables instead of mapping fresh pages (a page fault costs about 1 µs here, and a build
+/// touches some 1 800 pages).
+pub(super) fn assemble(pts: &[[f64; 3]], k: Kernel<'_>) -> Result<Triangulation, DelaunayError> {
     let n = pts.len() as u32;
     // 1. Canonical cells: sorted vertex tuple as key; the stored tuple keeps the positive
     //    orientation. Counting sort on the lowest vertex (counted from the minimum alone), then
@@ -105,6 +109,7 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
         *nb = nb.map(|u| map[u as usize]);
     }
     drop(map);
+    drop(k);
     // Symmetry of the adjacency is checked by `number_faces` (every face's back link exists and
     // every cell slot gets a face), without a separate pass over all neighbours.
 
@@ -143,26 +148,31 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: &Kernel<'_>) -> Result<Triangulation
     let mut back: Vec<u32> = Vec::new();
     edge_ring_offsets.push(0u32);
     // Unique edge partners b > a of the current vertex, with their first (lowest) cell and
-    // cell count; `slot_of[b]` indexes that list while vertex `a` is processed (stamped by a).
+    // cell count; `cells_of[b]` counts b's cells around a while vertex `a` is processed (valid
+    // where `stamp[b]` = a).
     let mut ebuf: Vec<(u32, u32, u32)> = Vec::new();
     let mut stamp = vec![NONE; n as usize];
-    let mut slot_of = vec![0u32; n as usize];
+    let mut cells_of = vec![0u32; n as usize];
     for a in 0..n {
         ebuf.clear();
         let lo = vertex_cell_offsets[a as usize] as usize;
         let hi = vertex_cell_offsets[a as usize + 1] as usize;
+        // Whether b > a is a coin flip; a new partner (about one visit in fourteen) is not, so
+        // only that is a branch, and the cell count per partner is added as 0 or 1.
         for &c in &vertex_cell_list[lo..hi] {
             let w = cells[c as usize];
             for &b in &w {
-                if b > a {
-                    if stamp[b as usize] != a {
-                        stamp[b as usize] = a;
-                        slot_of[b as usize] = ebuf.len() as u32;
-                        ebuf.push((b, c, 0));
-                    }
-                    ebuf[slot_of[b as usize] as usize].2 += 1;
+                let above = b > a;
+                if above & (stamp[b as usize] != a) {
+                    stamp[b as usize] = a;
+                    cells_of[b as usize] = 0;
+                    ebuf.push((b, c, 0));
                 }
+                cells_of[b as usize] += u32::from(above);
             }
+        }
+        for e in ebuf.iter_mut() {
+            e.2 = cells_of[e.0 as usize];
         }
         insertion_sort_by_key(&mut ebuf, |e| u64::from(e.0));
         for &(b, start, count) in &ebuf {
