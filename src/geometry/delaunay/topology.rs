@@ -494,3 +494,47 @@ pub(super) fn face_violates_delaunay(t: &Triangulation, pts: &[[f64; 3]], f: u32
     let s = insphere(p(w[0]), p(w[1]), p(w[2]), p(w[3]), p(far));
     (o > 0.0 && s > 0.0) || (o < 0.0 && s < 0.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both paths of the small sort (by rank up to `RANK_SORT_MAX`, insertion beyond) sort by
+    /// key, carrying the payload along.
+    #[test]
+    fn small_sort_sorts_short_and_long_lists() {
+        for n in [0usize, 1, 2, 5, RANK_SORT_MAX, RANK_SORT_MAX + 1, 200] {
+            // Distinct keys in a scrambled order: k ↦ 37 k mod p, p prime > n.
+            let p = 211u64;
+            let mut v: Vec<(u64, u32)> = (0..n as u64).map(|k| ((37 * k) % p, k as u32)).collect();
+            let mut want = v.clone();
+            want.sort_unstable();
+            small_sort_by_key(&mut v, |e| u128::from(e.0));
+            assert_eq!(v, want, "n = {n}");
+        }
+    }
+
+    #[test]
+    fn sort4_parity_is_the_permutation_parity() {
+        let perms = [
+            [0, 1, 2, 3],
+            [1, 0, 2, 3],
+            [3, 2, 1, 0],
+            [1, 2, 3, 0],
+            [2, 0, 3, 1],
+        ];
+        for p in perms {
+            let mut v = p.map(|x| 10 * x + 7);
+            let mut nb = p;
+            let odd = sort4_parity_with(&mut v, &mut nb);
+            assert_eq!(v, [7, 17, 27, 37]);
+            assert_eq!(nb, [0, 1, 2, 3]);
+            // Parity by counting inversions.
+            let inv = (0..4)
+                .flat_map(|i| (i + 1..4).map(move |j| (i, j)))
+                .filter(|&(i, j)| p[i] > p[j])
+                .count();
+            assert_eq!(odd, inv % 2 == 1, "{p:?}");
+        }
+    }
+}
