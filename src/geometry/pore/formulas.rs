@@ -147,8 +147,8 @@ pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
 /// the face opposite slot k)² supplied by the caller, who computes each edge and face once per
 /// refresh instead of once per incident cell.
 ///
-/// Built from the same pieces as the refresh loop (`PoreNetwork::refresh`), which calls them in
-/// another order (every other result first, the `atan2` calls of all cells in a second loop)
+/// Built from the same pieces as the refresh loop (`PoreNetwork::refresh`), which runs them on
+/// chunks of cells in SIMD lanes (`atan2` in fdlibm's branch-free form, bitwise the library's)
 /// but with the same operations, hence the same bits.
 #[inline]
 pub fn cell_hot_with(p: [Vec3; 4], r: [f64; 4], l: [f64; 6], face2: [f64; 4]) -> CellHot {

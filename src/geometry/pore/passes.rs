@@ -135,7 +135,7 @@ pub(super) fn refresh_cells<P: Point3>(
             }
             let gv = if equal {
                 let arg = match lout.arg[j] {
-                    a if a.is_nan() => libm::atan2(lout.im[j], lout.re[j]),
+                    a if a.is_nan() => crate::math::atan2(lout.im[j], lout.re[j]),
                     a => a,
                 };
                 formulas::equal_sector_volume_from_arg(arg, r[0])
