@@ -10,7 +10,7 @@
 //! `build100k` or `refresh5k` as an argument, e.g.
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
 //! `build*` time one build; `refresh5k` builds (outside the measurement when callgrind is run with
-//! `--toggle-collect=*refresh*`) and refreshes once.
+//! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -151,7 +151,10 @@ fn main() {
         }
         let _ = std::hint::black_box(report);
     }
+    #[cfg(target_arch = "x86_64")]
     let avx2 = std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = false;
     for (what, times) in [
         (if avx2 { "AVX2 build" } else { "dispatched" }, fast),
         ("baseline build", base),

@@ -186,6 +186,10 @@ fn lattice_digest_is_unchanged() {
 /// build give the same bits, for equal and for unequal radii.
 #[test]
 fn simd_and_baseline_refresh_agree_bitwise() {
+    #[cfg(target_arch = "x86_64")]
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        eprintln!("no AVX2 on this CPU: both sides run the baseline build");
+    }
     for (n, seed, poly) in [(5_000, 42, false), (3_000, 43, true)] {
         let pts = packing(n, seed);
         let mut rng = ChaCha8Rng::seed_from_u64(11);

@@ -12,7 +12,8 @@
 //! Domain: x and y finite and nonzero with |y/x| in [2⁻²⁶, 2⁶⁰]. There the result equals
 //! `libm::atan2(y, x)` bit for bit (tested on millions of inputs, including every interval
 //! boundary). Outside it (zeros, infinities, NaN, extreme ratios: the special cases of fdlibm)
-//! the result is NaN, and callers fall back to `libm::atan2`, which [`atan2`] does.
+//! the result is NaN, and callers fall back to `libm::atan2` (as [`atan2`] does; the refresh's
+//! cell pass does the same per lane).
 //!
 //! Units: radians, in (−π, π]. Source: Sun Microsystems fdlibm 5.3 (1993), via the `libm`
 //! crate 0.2 (`src/math/atan2.rs`, `src/math/atan.rs`), whose constants are used here.

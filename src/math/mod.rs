@@ -2,7 +2,8 @@
 //!
 //! `Vec3` is nalgebra's fixed-size `Vector3<f64>`: plain IEEE arithmetic, never contracted into
 //! FMA by rustc, so bit-portable. Transcendentals come from the `libm` crate, never from `std`
-//! (glibc chooses FMA code paths by CPU, which would make results machine-dependent).
+//! (glibc chooses FMA code paths by CPU, which would make results machine-dependent), or from
+//! [`fdlibm_atan2`], a branch-free transcription of libm's `atan2` that gives its bits.
 
 pub mod fdlibm_atan2;
 

@@ -370,6 +370,7 @@ impl<'a> Kernel<'a> {
             self.table = vec![NO_LINK; need];
         }
         let mask = self.table.len() - 1;
+        let mut dup = false;
         self.fresh.clear();
         // The next hint: the last new finite tet, else the last new tet.
         let (mut last_finite, mut last_new) = (None, None);
@@ -391,13 +392,17 @@ impl<'a> Kernel<'a> {
             let j = usize::from(onb[1] == t)
                 + 2 * usize::from(onb[2] == t)
                 + 3 * usize::from(onb[3] == t);
-            if onb[j] == t {
+            // (j is 0 when no slot holds t, and more than 3 only on a corrupt adjacency.)
+            if onb.get(j) == Some(&t) {
                 self.t[outer as usize].nb[j] = nt;
             }
             for &(_, s0, s1) in &NEW_FACES[k] {
                 let key = (u64::from(w[s0 as usize]) << 32) | u64::from(w[s1 as usize]);
                 let mut h = slot_hash(key, mask);
                 while self.table[h].stamp == ein {
+                    // Each directed edge of the cavity boundary belongs to one new tet: a
+                    // repeat means a broken cavity (reported below, never paired twice).
+                    dup |= self.table[h].key == key;
                     h = (h + 1) & mask;
                 }
                 self.table[h] = Link {
@@ -435,7 +440,7 @@ impl<'a> Kernel<'a> {
                 }
             }
         }
-        if paired != 3 * self.boundary.len() {
+        if dup || paired != 3 * self.boundary.len() {
             return Err(DelaunayError::Internal(format!(
                 "point {pi}: cavity boundary is not closed"
             )));

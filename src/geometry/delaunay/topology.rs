@@ -61,8 +61,9 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: Kernel<'_>) -> Result<Triangulation,
     let n = pts.len() as u32;
     // 1. Canonical cells: sorted vertex tuple as key; the stored tuple keeps the positive
     //    orientation. Counting sort on the lowest vertex (counted from the minimum alone), then
-    //    a short insertion sort per bucket (about six cells share a lowest vertex) on the other
-    //    three, packed as (v1 << 32 | v2, v3): linear time instead of one large comparison sort.
+    //    a rank sort per bucket (about six cells share a lowest vertex) on the other three,
+    //    packed as (v1 << 32 | v2, v3): linear time instead of one large comparison sort. The
+    //    keys are unique (a cell occurs once in the kernel's pool).
     let mut start = vec![0u32; n as usize + 1];
     for t in k.finite_tets() {
         let v = k.t[t as usize].v;
