@@ -453,6 +453,12 @@ impl<'a> Kernel<'a> {
         Ok(())
     }
 
+    /// The per-tet mark array, one `u32` per pool slot, as a buffer for the caller (the kernel
+    /// is done with it once the insertions are).
+    pub fn take_marks(&mut self) -> Vec<u32> {
+        std::mem::take(&mut self.mark)
+    }
+
     /// Live finite tets and their (kernel-numbered) neighbours.
     pub fn finite_tets(&self) -> impl Iterator<Item = u32> + '_ {
         (0..self.t.len() as u32).filter(move |&t| {

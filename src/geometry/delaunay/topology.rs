@@ -57,7 +57,10 @@ const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [
 /// the cells are read out of it, so the allocator can hand that memory to the face and edge
 /// tables instead of mapping fresh pages (a page fault costs about 1 µs here, and a build
 /// touches some 1 800 pages).
-pub(super) fn assemble(pts: &[[f64; 3]], k: Kernel<'_>) -> Result<Triangulation, DelaunayError> {
+pub(super) fn assemble(
+    pts: &[[f64; 3]],
+    mut k: Kernel<'_>,
+) -> Result<Triangulation, DelaunayError> {
     let n = pts.len() as u32;
     // 1. Canonical cells: sorted vertex tuple as key; the stored tuple keeps the positive
     //    orientation. Counting sort on the lowest vertex (counted from the minimum alone), then
@@ -73,7 +76,12 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: Kernel<'_>) -> Result<Triangulation,
         start[i + 1] += start[i];
     }
     let mut fill = start.clone();
-    let mut keyed = vec![(0u64, 0u32, 0u32); start[n as usize] as usize];
+    // One buffer for the cell keys and, later, the face keys (nf = 2·nc + hull faces / 2 and
+    // a hull has fewer than 2n faces): fresh pages cost about 1 µs each, so the face step
+    // reuses the cell step's instead of touching new ones.
+    let nc = start[n as usize] as usize;
+    let mut keyed: Vec<(u64, u32, u32)> = Vec::with_capacity(2 * nc + n as usize + 1);
+    keyed.resize(nc, (0, 0, 0));
     for t in k.finite_tets() {
         let mut s = k.t[t as usize].v;
         let _ = sort4_parity(&mut s);
@@ -87,7 +95,9 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: Kernel<'_>) -> Result<Triangulation,
         small_sort_by_key(bucket, |e| (u128::from(e.0) << 32) | u128::from(e.1));
     }
     drop(start);
-    let mut map = vec![NONE; k.t.len()];
+    // The kernel's mark array (one entry per pool slot, no longer needed) becomes the map.
+    let mut map = k.take_marks();
+    map.iter_mut().for_each(|m| *m = NONE);
     let mut cells = Vec::with_capacity(keyed.len());
     // Kernel-numbered neighbours, permuted with the vertices (so no vertex search is needed to
     // match them up), then remapped once `map` is complete; infinite tets map to NONE.
@@ -138,7 +148,7 @@ pub(super) fn assemble(pts: &[[f64; 3]], k: Kernel<'_>) -> Result<Triangulation,
     //    remaining vertices: this is the sorted-tuple order, obtained with small per-vertex
     //    sorts instead of one large one. Faces come straight from the cells (each from its
     //    lower cell), edges from the cells around each vertex.
-    let (faces, face_cells, cell_faces) = number_faces(n, &cells, &cell_neighbors)?;
+    let (faces, face_cells, cell_faces) = number_faces(n, &cells, &cell_neighbors, keyed)?;
     // 5. Edges with their rings, per lowest vertex: the ring walks read the cells around a,
     //    just read to enumerate its edges and so still in cache.
     let mut edges: Vec<[u32; 2]> = Vec::with_capacity(nc + n as usize);
@@ -233,6 +243,7 @@ fn number_faces(
     n: u32,
     cells: &[[u32; 4]],
     nbs: &[[u32; 4]],
+    mut keyed: Vec<(u64, u32, u32)>,
 ) -> Result<(Vec<[u32; 3]>, Vec<[u32; 2]>, Vec<[u32; 4]>), DelaunayError> {
     // Stored cells are sorted but for a possible swap of the last two slots, so the face
     // opposite slot j has lowest vertex w[1] (j = 0) or w[0], and its other two vertices are
@@ -253,7 +264,8 @@ fn number_faces(
     }
     let nf = start[n as usize] as usize;
     let mut fill = start.clone();
-    let mut keyed = vec![(0u64, 0u32, 0u8); nf + 1];
+    keyed.clear();
+    keyed.resize(nf + 1, (0, 0, 0));
     for (c, w) in cells.iter().enumerate() {
         for j in 0..4 {
             let own = owner(c, j);
@@ -264,7 +276,7 @@ fn number_faces(
             };
             let slot = &mut fill[lowest(w, j) as usize];
             let dst = if own { *slot as usize } else { nf };
-            keyed[dst] = ((u64::from(b) << 32) | u64::from(d), c as u32, j as u8);
+            keyed[dst] = ((u64::from(b) << 32) | u64::from(d), c as u32, j as u32);
             *slot += u32::from(own);
         }
     }
