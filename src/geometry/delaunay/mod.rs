@@ -23,7 +23,7 @@
 //! ```
 
 mod kernel;
-mod predicates;
+pub(crate) mod predicates;
 pub mod sort;
 mod topology;
 

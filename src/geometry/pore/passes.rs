@@ -6,7 +6,7 @@ use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_POKE_THROUGH,
 };
-use crate::geometry::delaunay::{Triangulation, NONE};
+use crate::geometry::delaunay::{predicates, Triangulation, NONE};
 use crate::math::Vec3;
 
 #[inline(always)]
@@ -200,14 +200,12 @@ pub(super) fn count_non_delaunay<P: Point3>(
 fn exact_violation<P: Point3>(t: &Triangulation, pos: &[P], c: usize, far: u32) -> bool {
     let q = |i: u32| {
         let v = pos[i as usize].vec3();
-        robust::Coord3D {
-            x: v.x,
-            y: v.y,
-            z: v.z,
-        }
+        [v.x, v.y, v.z]
     };
     let w = t.cells[c];
-    let o = robust::orient3d(q(w[0]), q(w[1]), q(w[2]), q(w[3]));
-    let s = robust::insphere(q(w[0]), q(w[1]), q(w[2]), q(w[3]), q(far));
+    // The kernel's predicates: the exact signs of robust's orient3d and insphere, with cheaper
+    // floating-point filters in front.
+    let o = predicates::orient3d_inline(q(w[0]), q(w[1]), q(w[2]), q(w[3]));
+    let s = predicates::insphere_filtered(q(w[0]), q(w[1]), q(w[2]), q(w[3]), q(far));
     (o > 0.0 && s > 0.0) || (o < 0.0 && s < 0.0)
 }
