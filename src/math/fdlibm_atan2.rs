@@ -95,11 +95,17 @@ pub fn atan2_lane(y: f64, x: f64) -> f64 {
 /// `libm::atan2(y, x)`, bit for bit: [`atan2_lane`] where it applies, else the library.
 #[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {
-    let r = atan2_lane(y, x);
-    if r.is_nan() {
+    or_library(atan2_lane(y, x), y, x)
+}
+
+/// Completes a lane result `lane` = [`atan2_lane`]`(y, x)`: itself inside the lane domain,
+/// the library's `atan2(y, x)` where it is NaN. For callers that ran the lanes in bulk.
+#[inline(always)]
+pub fn or_library(lane: f64, y: f64, x: f64) -> f64 {
+    if lane.is_nan() {
         libm::atan2(y, x)
     } else {
-        r
+        lane
     }
 }
 

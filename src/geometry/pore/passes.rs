@@ -7,7 +7,7 @@ use super::{
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_POKE_THROUGH,
 };
 use crate::geometry::delaunay::{predicates, Triangulation, NONE};
-use crate::math::Vec3;
+use crate::math::{fdlibm_atan2, Vec3};
 
 #[inline(always)]
 pub(super) fn refresh_edges<P: Point3>(
@@ -134,10 +134,7 @@ pub(super) fn refresh_cells<P: Point3>(
                 fl |= CELL_POKE_THROUGH;
             }
             let gv = if equal {
-                let arg = match lout.arg[j] {
-                    a if a.is_nan() => crate::math::atan2(lout.im[j], lout.re[j]),
-                    a => a,
-                };
+                let arg = fdlibm_atan2::or_library(lout.arg[j], lout.im[j], lout.re[j]);
                 formulas::equal_sector_volume_from_arg(arg, r[0])
             } else {
                 formulas::unequal_sector_volume(l, n, r)
