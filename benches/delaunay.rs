@@ -1,19 +1,33 @@
-//! Delaunay build and pore-geometry refresh timings on a realistic packing.
+//! Delaunay build and pore-geometry refresh timings on a real packing.
 //!
-//! Run: `cargo bench --bench delaunay` (release profile, one thread). Packing: equal spheres
-//! (R = 1) on an FCC lattice dilated to solid fraction 0.55, each centre jittered uniformly by up
-//! to the clearance so grains never overlap (seeded ChaCha8). Ids are shuffled (worst case for
-//! memory locality: canonical cell numbering follows the ids) and, for 5 000, also left in
-//! generation (lattice) order.
+//! Run: `cargo bench --bench delaunay` (release profile, one thread).
+//!
+//! Inputs:
+//! - **CD packing** (the headline figures): `tests/data/cd_n5000_e0.csv.zst`, the 5 000
+//!   grains of `scenarios/study/n5000_prepare.toml` (Contact Dynamics compaction at σ = 20 in
+//!   six walls, φ = 0.603) at the start of the dry σ3 = 20 shear, and `cd_n5000_e1.csv.zst`, the
+//!   same grains at ε_A = 1 % of that shear (step 500): provenance in the files' `#` lines.
+//!   Wall layers make it harder than a bulk set: centres against a wall are coplanar to the
+//!   solver's tolerance, so flat cells, near ties and poke-through candidates are common.
+//!   Builds use the simulation's ids and shuffled ids (worst case for memory locality:
+//!   canonical cell numbering follows the ids). 100 000: the packing tiled 5 × 2 × 2, each copy
+//!   shifted by the packing's extent plus one diameter, ids shuffled. Refresh: the network of
+//!   the ε_A = 0 positions refreshed at ε_A = 1 % (grains moved as in the run, topology kept)
+//!   and at ε_A = 0 itself, timed separately.
+//! - **Jittered FCC** (figures of sessions 5–7, kept for comparison): equal spheres (R = 1) on
+//!   an FCC lattice dilated to φ = 0.55, each centre jittered uniformly by up to the clearance
+//!   (seeded ChaCha8); refresh at positions moved by ±1e-3.
 //!
 //! One case, run once (for `valgrind --tool=callgrind` instruction counts): pass `build5k`,
-//! `build100k` or `refresh5k` as an argument, e.g.
+//! `build100k`, `refresh5k` (CD packing: shuffled ids, tiled, refresh at ε_A = 1 %) or
+//! `lattice-build5k`, `lattice-build100k`, `lattice-refresh5k`, e.g.
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
-//! `build*` time one build; `refresh5k` builds (outside the measurement when callgrind is run with
+//! `*refresh5k` builds (outside the measurement when callgrind is run with
 //! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::path::Path;
 use std::time::Instant;
 use wetgran::geometry::delaunay::Triangulation;
 use wetgran::geometry::pore::PoreNetwork;
@@ -23,7 +37,7 @@ fn unif(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// `n` centres of radius-1 spheres at solid fraction `phi` (≤ 0.74), seeded.
-fn packing(n: usize, phi: f64, seed: u64, shuffle: bool) -> Vec<[f64; 3]> {
+fn lattice(n: usize, phi: f64, seed: u64, shuffle: bool) -> Vec<[f64; 3]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let s = libm::cbrt(0.740_480_489_693_061 / phi);
     let a = 2.0 * 2f64.sqrt() * s; // cubic FCC cell edge: nearest neighbours at 2s
@@ -51,10 +65,57 @@ fn packing(n: usize, phi: f64, seed: u64, shuffle: bool) -> Vec<[f64; 3]> {
         }
     }
     pts.truncate(n);
-    let last = if shuffle { pts.len() } else { 0 };
-    for i in (1..last).rev() {
+    if shuffle {
+        shuffled(&mut pts, &mut rng);
+    }
+    pts
+}
+
+/// Fisher–Yates with the given stream.
+fn shuffled<T>(v: &mut [T], rng: &mut ChaCha8Rng) {
+    for i in (1..v.len()).rev() {
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;
-        pts.swap(i, j);
+        v.swap(i, j);
+    }
+}
+
+/// Centres and radii of a packing file in `tests/data`.
+fn cd_file(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name);
+    let s = wetgran::cli::network::load_spheres_csv(&path).unwrap_or_else(|e| panic!("{e}"));
+    (s.pos.iter().map(|p| [p.x, p.y, p.z]).collect(), s.radius)
+}
+
+/// The CD packing at ε_A = 0 with its ids shuffled or not, or tiled to 100 000 (shuffled).
+fn cd_packing(n: usize, shuffle: bool) -> Vec<[f64; 3]> {
+    let (mut pts, _) = cd_file("cd_n5000_e0.csv.zst");
+    if n == 100_000 {
+        let (lo, hi) = pts
+            .iter()
+            .fold(([f64::MAX; 3], [f64::MIN; 3]), |(lo, hi), p| {
+                (
+                    [0, 1, 2].map(|k| lo[k].min(p[k])),
+                    [0, 1, 2].map(|k| hi[k].max(p[k])),
+                )
+            });
+        let step = [0, 1, 2].map(|k| hi[k] - lo[k] + 2.0);
+        let base = pts.clone();
+        pts.clear();
+        for i in 0..5 {
+            for j in 0..2 {
+                for k in 0..2 {
+                    let d = [i as f64 * step[0], j as f64 * step[1], k as f64 * step[2]];
+                    pts.extend(base.iter().map(|p| [p[0] + d[0], p[1] + d[1], p[2] + d[2]]));
+                }
+            }
+        }
+    } else {
+        assert_eq!(n, pts.len());
+    }
+    if shuffle {
+        shuffled(&mut pts, &mut ChaCha8Rng::seed_from_u64(42));
     }
     pts
 }
@@ -64,39 +125,139 @@ fn stats(mut t: Vec<f64>) -> (f64, f64, f64) {
     (t[0], t[t.len() / 2], t[t.len() - 1])
 }
 
-/// A single case, run once (see the module docs).
-fn single(case: &str) {
-    match case {
-        "build5k" | "build100k" => {
-            let n = if case == "build5k" { 5_000 } else { 100_000 };
-            let pts = packing(n, 0.55, 42, true);
-            let t = Triangulation::build(&pts).expect("packing triangulates");
-            println!("{case}: {} cells", t.num_cells());
-        }
-        "refresh5k" => {
-            let (mut net, moved, radius) = refresh_setup();
-            let report = net.refresh(&moved, &radius).expect("valid input");
-            println!("{case}: {report:?}");
-        }
-        _ => panic!("unknown case {case:?}: build5k, build100k or refresh5k"),
+/// A network with two position sets to refresh it at: (network, moved, original, radii).
+struct RefreshCase {
+    net: PoreNetwork,
+    moved: Vec<[f64; 3]>,
+    built: Vec<[f64; 3]>,
+    radius: Vec<f64>,
+}
+
+/// The CD network at ε_A = 0 and the grains at ε_A = 1 %.
+fn cd_refresh() -> RefreshCase {
+    let (built, radius) = cd_file("cd_n5000_e0.csv.zst");
+    let (moved, r1) = cd_file("cd_n5000_e1.csv.zst");
+    assert_eq!(radius, r1, "the two files hold the same grains");
+    let tri = Triangulation::build(&built).expect("packing triangulates");
+    let net = PoreNetwork::new(tri, &built, &radius).expect("valid radii");
+    RefreshCase {
+        net,
+        moved,
+        built,
+        radius,
     }
 }
 
-/// The 5 000-grain network and a slightly moved copy of its positions (as between two steps).
-fn refresh_setup() -> (PoreNetwork, Vec<[f64; 3]>, Vec<f64>) {
-    let pts = packing(5_000, 0.55, 42, true);
-    let radius = vec![1.0; pts.len()];
-    let tri = Triangulation::build(&pts).expect("packing triangulates");
-    let net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
+/// The jittered-FCC network and its centres moved by up to ±1e-3.
+fn lattice_refresh() -> RefreshCase {
+    let built = lattice(5_000, 0.55, 42, true);
+    let radius = vec![1.0; built.len()];
+    let tri = Triangulation::build(&built).expect("packing triangulates");
+    let net = PoreNetwork::new(tri, &built, &radius).expect("valid radii");
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let moved: Vec<[f64; 3]> = pts
+    let moved: Vec<[f64; 3]> = built
         .iter()
         .map(|p| {
             let mut d = || (2.0 * unif(&mut rng) - 1.0) * 1e-3;
             [p[0] + d(), p[1] + d(), p[2] + d()]
         })
         .collect();
-    (net, moved, radius)
+    RefreshCase {
+        net,
+        moved,
+        built,
+        radius,
+    }
+}
+
+/// A single case, run once (see the module docs).
+fn single(case: &str) {
+    let build = |pts: Vec<[f64; 3]>| {
+        let t = Triangulation::build(&pts).expect("packing triangulates");
+        println!("{case}: {} cells", t.num_cells());
+    };
+    let refresh = |mut c: RefreshCase| {
+        let report = c.net.refresh(&c.moved, &c.radius).expect("valid input");
+        println!("{case}: {report:?}");
+    };
+    match case {
+        "build5k" => build(cd_packing(5_000, true)),
+        "build100k" => build(cd_packing(100_000, true)),
+        "refresh5k" => refresh(cd_refresh()),
+        "lattice-build5k" => build(lattice(5_000, 0.55, 42, true)),
+        "lattice-build100k" => build(lattice(100_000, 0.55, 42, true)),
+        "lattice-refresh5k" => refresh(lattice_refresh()),
+        _ => panic!(
+            "unknown case {case:?}: build5k, build100k, refresh5k, \
+             lattice-build5k, lattice-build100k, lattice-refresh5k"
+        ),
+    }
+}
+
+fn time_builds(what: &str, pts: &[[f64; 3]], reps: usize) {
+    let mut times = Vec::new();
+    let mut cells = 0;
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let t = Triangulation::build(pts).expect("packing triangulates");
+        times.push(t0.elapsed().as_secs_f64());
+        cells = t.num_cells();
+        std::hint::black_box(&t);
+    }
+    let (lo, med, hi) = stats(times);
+    println!(
+        "delaunay build  n={:>6} {what:<32} {cells:>7} cells  min {:.2} ms  median {:.2} ms  max {:.2} ms",
+        pts.len(),
+        lo * 1e3,
+        med * 1e3,
+        hi * 1e3
+    );
+}
+
+/// Refreshes at the moved and at the built positions, each with the dispatched build (AVX2
+/// where the CPU has it) and the baseline build, whose results are the same bits; interleaved
+/// so machine noise hits all four alike.
+fn time_refreshes(what: &str, c: &mut RefreshCase, reps: usize) {
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = false;
+    let mut times: [Vec<f64>; 4] = Default::default();
+    let mut reports = [None; 2];
+    for r in 0..4 * reps {
+        let (at, portable) = ((r / 2) % 2, r % 2 == 1);
+        let p = if at == 0 { &c.moved } else { &c.built };
+        let t0 = Instant::now();
+        let report = if portable {
+            c.net.refresh_portable(p, &c.radius)
+        } else {
+            c.net.refresh(p, &c.radius)
+        };
+        times[2 * at + usize::from(portable)].push(t0.elapsed().as_secs_f64());
+        reports[at] = Some(std::hint::black_box(report).expect("valid input"));
+    }
+    let t = c.net.topology();
+    let (nc, nf, ne) = (t.num_cells(), t.num_faces(), t.num_edges());
+    for (k, times) in times.into_iter().enumerate() {
+        let (at, portable) = (k / 2, k % 2 == 1);
+        let (lo, med, hi) = stats(times);
+        let isa = match (portable, avx2) {
+            (true, _) => "baseline build",
+            (false, true) => "AVX2 build",
+            (false, false) => "dispatched",
+        };
+        let pos = if at == 0 { "moved" } else { "as built" };
+        println!(
+            "pore refresh    n={:>6} {what:<20} {pos:<9} {nc:>6} cells {nf:>6} faces {ne:>6} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms  ({isa})",
+            c.built.len(),
+            lo * 1e3,
+            med * 1e3,
+            hi * 1e3
+        );
+        if !portable {
+            println!("                flags: {:?}", reports[at].unwrap());
+        }
+    }
 }
 
 fn main() {
@@ -105,70 +266,28 @@ fn main() {
         single(&case);
         return;
     }
-    for &(n, reps, shuffle) in &[
-        (5_000usize, 30usize, true),
-        (5_000, 30, false),
-        (100_000, 5, true),
-    ] {
-        let pts = packing(n, 0.55, 42, shuffle);
-        let mut times = Vec::new();
-        let mut cells = 0;
-        for _ in 0..reps {
-            let t0 = Instant::now();
-            let t = Triangulation::build(&pts).expect("packing triangulates");
-            times.push(t0.elapsed().as_secs_f64());
-            cells = t.num_cells();
-            std::hint::black_box(&t);
-        }
-        let (lo, med, hi) = stats(times);
-        println!(
-            "delaunay build  n={n:>6} ({}): {cells:>7} cells  min {:.2} ms  median {:.2} ms  max {:.2} ms",
-            if shuffle { "shuffled ids " } else { "lattice order" },
-            lo * 1e3,
-            med * 1e3,
-            hi * 1e3
-        );
-    }
-
-    let pts = packing(5_000, 0.55, 42, true);
-    let (mut net, moved, radius) = refresh_setup();
-    // The dispatched refresh (AVX2 build where the CPU has it) and the baseline build, whose
-    // results are the same bits; interleaved so machine noise hits both alike.
-    let (mut fast, mut base) = (Vec::new(), Vec::new());
-    for r in 0..400 {
-        let p = if (r / 2) % 2 == 0 { &moved } else { &pts };
-        let t0 = Instant::now();
-        let report = if r % 2 == 0 {
-            net.refresh(p, &radius)
-        } else {
-            net.refresh_portable(p, &radius)
-        };
-        let dt = t0.elapsed().as_secs_f64();
-        if r % 2 == 0 {
-            fast.push(dt);
-        } else {
-            base.push(dt);
-        }
-        let _ = std::hint::black_box(report);
-    }
-    #[cfg(target_arch = "x86_64")]
-    let avx2 = std::arch::is_x86_feature_detected!("avx2");
-    #[cfg(not(target_arch = "x86_64"))]
-    let avx2 = false;
-    for (what, times) in [
-        (if avx2 { "AVX2 build" } else { "dispatched" }, fast),
-        ("baseline build", base),
-    ] {
-        let (lo, med, hi) = stats(times);
-        println!(
-            "pore refresh    n={:>6}: {:>7} cells {:>7} faces {:>7} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms  ({what})",
-            pts.len(),
-            net.topology().num_cells(),
-            net.topology().num_faces(),
-            net.topology().num_edges(),
-            lo * 1e3,
-            med * 1e3,
-            hi * 1e3
-        );
-    }
+    time_builds("CD packing, simulation ids", &cd_packing(5_000, false), 30);
+    time_builds("CD packing, shuffled ids", &cd_packing(5_000, true), 30);
+    time_builds(
+        "CD packing tiled, shuffled ids",
+        &cd_packing(100_000, true),
+        5,
+    );
+    time_builds(
+        "jittered FCC, shuffled ids",
+        &lattice(5_000, 0.55, 42, true),
+        30,
+    );
+    time_builds(
+        "jittered FCC, lattice ids",
+        &lattice(5_000, 0.55, 42, false),
+        30,
+    );
+    time_builds(
+        "jittered FCC, shuffled ids",
+        &lattice(100_000, 0.55, 42, true),
+        5,
+    );
+    time_refreshes("CD, ε_A 0 -> 1 %", &mut cd_refresh(), 100);
+    time_refreshes("jittered FCC ±1e-3", &mut lattice_refresh(), 100);
 }

@@ -284,3 +284,30 @@ fn header_columns_may_come_in_any_order() {
     assert_eq!(&pts[3..6], &[3.0, 0.0, 0.0]);
     assert_eq!(v.cells, 1);
 }
+
+#[test]
+fn zstd_compressed_csv_reads_like_plain_and_bad_data_is_named() {
+    let dir = tmp("zstd");
+    let text = lattice_csv(3);
+    let plain = dir.join("s.csv");
+    std::fs::write(&plain, &text).unwrap();
+    // A misleading name on purpose: the format is told by the magic bytes.
+    let packed = dir.join("s.dat");
+    let z = zstd::encode_all(text.as_bytes(), 3).unwrap();
+    std::fs::write(&packed, &z).unwrap();
+    run(&args(&plain, &dir.join("a"))).unwrap();
+    run(&args(&packed, &dir.join("b"))).unwrap();
+    let cells = |d: &str| std::fs::read_to_string(dir.join(d).join("cells.csv")).unwrap();
+    assert!(cells("a").lines().count() > 10);
+    assert_eq!(cells("a"), cells("b"));
+
+    let cut = dir.join("cut.csv.zst");
+    std::fs::write(&cut, &z[..z.len() / 2]).unwrap();
+    let e = format!("{:#}", run(&args(&cut, &dir.join("c"))).unwrap_err());
+    assert!(e.contains("cut.csv.zst") && e.contains("zstd"), "{e}");
+
+    let bin = dir.join("bin.csv");
+    std::fs::write(&bin, b"x,y,z,r\n0,0,0,1\n1,\xff,0,1\n").unwrap();
+    let e = format!("{:#}", run(&args(&bin, &dir.join("d"))).unwrap_err());
+    assert!(e.contains("bin.csv:3:") && e.contains("UTF-8"), "{e}");
+}

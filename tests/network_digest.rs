@@ -227,6 +227,54 @@ fn simd_and_baseline_refresh_agree_bitwise() {
     }
 }
 
+/// A real packing (tests/data: 5 000 grains of a Contact Dynamics compaction in six walls, and
+/// the same grains at 1 % axial strain of the dry shear): wall layers of coplanar centres give
+/// flat cells, near ties and poke-through candidates that the lattice sets rarely reach, so the
+/// exact fallbacks of the refresh are exercised thousands of times. Built at ε_A = 0,
+/// refreshed there, at ε_A = 1 % (topology kept), and back; both ISA builds of the refresh.
+#[test]
+fn cd_packing_digest_is_unchanged() {
+    let load = |name: &str| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name);
+        let s = wetgran::cli::network::load_spheres_csv(&path).unwrap_or_else(|e| panic!("{e}"));
+        let pts: Vec<[f64; 3]> = s.pos.iter().map(|p| [p.x, p.y, p.z]).collect();
+        (pts, s.radius)
+    };
+    let (e0, radius) = load("cd_n5000_e0.csv.zst");
+    let (e1, r1) = load("cd_n5000_e1.csv.zst");
+    assert_eq!((e0.len(), &radius), (5_000, &r1));
+    let mut h = Fnv::new();
+    let tri = Triangulation::build(&e0).expect("triangulates");
+    topo_digest(&tri, &mut h);
+    let mut net = PoreNetwork::new(tri, &e0, &radius).expect("valid radii");
+    net_digest(&net, &mut h);
+    let mut portable = net.clone();
+    for p in [&e1, &e0] {
+        let r = net.refresh(p, &radius).expect("refresh");
+        assert_eq!(r, portable.refresh_portable(p, &radius).expect("refresh"));
+        net_digest(&net, &mut h);
+        let mut hp = Fnv::new();
+        net_digest(&portable, &mut hp);
+        let mut hn = Fnv::new();
+        net_digest(&net, &mut hn);
+        assert_eq!(hn.0, hp.0, "AVX2 and baseline refresh differ");
+    }
+    // The case is as hard as described: at ε_A = 1 % cells have inverted and faces have
+    // stopped being Delaunay, and poke-through cells are common at both strains.
+    net.refresh(&e1, &radius).expect("refresh");
+    let r = net.last_refresh();
+    assert!(
+        r.inverted_cells > 1000 && r.non_delaunay_faces > 1000 && r.poke_through_cells > 1000,
+        "{r:?}"
+    );
+    println!("CD packing digest {:#018x}", h.0);
+    assert_eq!(h.0, CD_PACKING);
+}
+
 const EQUAL_RADII: u64 = 0xfb16_690f_02df_8dfe;
 const POLYDISPERSE: u64 = 0x605e_f707_11d0_8781;
 const LATTICE: u64 = 0xfb41_a864_9c0d_d93c;
+/// Computed with the code of bcbe725 (before session 8's refresh changes).
+const CD_PACKING: u64 = 0xca51_98ed_79b6_7e5b;

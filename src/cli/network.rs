@@ -21,7 +21,8 @@ use std::time::Instant;
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// Sphere file: CSV with a header line `x,y,z,r` (any column order), one sphere per line;
-    /// blank lines and lines starting with '#' are ignored. A wetgran checkpoint is accepted too
+    /// blank lines and lines starting with '#' are ignored; plain or zstd-compressed
+    /// (`.csv.zst`). A wetgran checkpoint is accepted too
     /// (its grains, with its walls as exclusion planes unless --wall is given).
     #[arg(long, value_name = "FILE.csv")]
     pub spheres: PathBuf,
@@ -92,15 +93,45 @@ pub enum SphereErrorKind {
     Flat(usize),
 }
 
-/// Reads a sphere CSV. Every problem names the file and the line.
+/// First bytes of a zstd frame (RFC 8878 §3.1.1).
+const ZSTD_MAGIC: [u8; 4] = [0x28, 0xB5, 0x2F, 0xFD];
+
+/// Reads a sphere CSV, plain or zstd-compressed (recognised by its magic bytes, whatever the
+/// file name: packings from tomography run to millions of lines). Every problem names the file
+/// and the line (of the decompressed text).
 pub fn load_spheres_csv(path: &Path) -> Result<Spheres, SphereFileError> {
+    let io = |e: String| SphereFileError {
+        path: path.to_path_buf(),
+        line: 0,
+        kind: SphereErrorKind::Io(e),
+    };
+    let bytes = std::fs::read(path).map_err(|e| io(e.to_string()))?;
+    let bytes = if bytes.starts_with(&ZSTD_MAGIC) {
+        zstd::decode_all(&bytes[..]).map_err(|e| io(format!("bad zstd data: {e}")))?
+    } else {
+        bytes
+    };
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let ln = 1 + e.as_bytes()[..e.utf8_error().valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        SphereFileError {
+            path: path.to_path_buf(),
+            line: ln as u32,
+            kind: SphereErrorKind::Io("not UTF-8 text".to_string()),
+        }
+    })?;
+    parse_spheres_csv(&text, path)
+}
+
+/// Parses sphere CSV text; `path` names the source in errors.
+pub fn parse_spheres_csv(text: &str, path: &Path) -> Result<Spheres, SphereFileError> {
     let err = |line: u32, kind| SphereFileError {
         path: path.to_path_buf(),
         line,
         kind,
     };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| err(0, SphereErrorKind::Io(e.to_string())))?;
     const NAMES: [&str; 4] = ["x", "y", "z", "r"];
     let mut col: Option<[usize; 4]> = None; // col[k] = position of NAMES[k]
     let mut out = Spheres {
