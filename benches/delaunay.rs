@@ -24,6 +24,8 @@
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
 //! `*refresh5k` builds (outside the measurement when callgrind is run with
 //! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
+//! `refresh5k-perf` refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately), for
+//! `perf record`.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -184,11 +186,18 @@ fn single(case: &str) {
         "build5k" => build(cd_packing(5_000, true)),
         "build100k" => build(cd_packing(100_000, true)),
         "refresh5k" => refresh(cd_refresh()),
+        "refresh5k-perf" => {
+            let mut c = cd_refresh();
+            for k in 0..2000 {
+                let p = if k % 2 == 0 { &c.moved } else { &c.built };
+                std::hint::black_box(c.net.refresh(p, &c.radius).unwrap());
+            }
+        }
         "lattice-build5k" => build(lattice(5_000, 0.55, 42, true)),
         "lattice-build100k" => build(lattice(100_000, 0.55, 42, true)),
         "lattice-refresh5k" => refresh(lattice_refresh()),
         _ => panic!(
-            "unknown case {case:?}: build5k, build100k, refresh5k, \
+            "unknown case {case:?}: build5k, build100k, refresh5k, refresh5k-perf, \
              lattice-build5k, lattice-build100k, lattice-refresh5k"
         ),
     }

@@ -102,6 +102,62 @@ pub fn point_triangle_distance(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f64 {
     (p - (a + ab * v + ac * w)).norm()
 }
 
+/// [`point_triangle_distance`] without branches, the same bits: every region's closest point
+/// is computed with that function's operations, the first region (in its order) that holds
+/// selects one, and the single `(p − q).norm()` at the end is the very expression each region
+/// returns (`ap.norm()` is `(p − a).norm()`, …). Straight-line code, so a loop over lanes of
+/// queued tests vectorizes ([`super::lanes::poke_lanes`]); the divisions of regions not taken
+/// may give ±∞ or NaN, which no selected value reads.
+#[inline(always)]
+pub(crate) fn point_triangle_distance_select(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f64 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(&ap);
+    let d2 = ac.dot(&ap);
+    let bp = p - b;
+    let d3 = ab.dot(&bp);
+    let d4 = ac.dot(&bp);
+    let vc = d1 * d4 - d3 * d2;
+    let cp = p - c;
+    let d5 = ab.dot(&cp);
+    let d6 = ac.dot(&cp);
+    let vb = d5 * d2 - d1 * d6;
+    let va = d3 * d6 - d5 * d4;
+    let q3 = a + ab * (d1 / (d1 - d3));
+    let q5 = a + ac * (d2 / (d2 - d6));
+    let q6 = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    let denom = 1.0 / (va + vb + vc);
+    let q7 = a + ab * (vb * denom) + ac * (vc * denom);
+    let r1 = d1 <= 0.0 && d2 <= 0.0;
+    let r2 = d3 >= 0.0 && d4 <= d3;
+    let r3 = vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0;
+    let r4 = d6 >= 0.0 && d5 <= d6;
+    let r5 = vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0;
+    let r6 = va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0;
+    // Innermost first, so that the earliest region that holds wins, as in the branchy order.
+    let sel = |t: bool, x: Vec3, y: Vec3| {
+        Vec3::new(pick(t, x.x, y.x), pick(t, x.y, y.y), pick(t, x.z, y.z))
+    };
+    let q = sel(r6, q6, q7);
+    let q = sel(r5, q5, q);
+    let q = sel(r4, c, q);
+    let q = sel(r3, q3, q);
+    let q = sel(r2, b, q);
+    let q = sel(r1, a, q);
+    (p - q).norm()
+}
+
+/// `if t { x } else { y }`, written as a select.
+#[inline(always)]
+fn pick(t: bool, x: f64, y: f64) -> f64 {
+    if t {
+        x
+    } else {
+        y
+    }
+}
+
 /// Distance from `p` to the segment [a, b].
 pub fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
     let ab = b - a;

@@ -164,3 +164,192 @@ pub(super) fn face_lanes(i: &FaceIn, o: &mut FaceOut) {
         o.rcc[j] = formulas::equal_circumradius(&b);
     }
 }
+
+/// Queued poke-through tests of a cell chunk: at most one per vertex of each cell.
+pub(super) const PQ: usize = 4 * CH;
+
+/// Poke-through candidates of a cell chunk (vertex v of cell j with its height below R_v),
+/// tested together: the exact point–triangle distance is branchy (seven regions) and a third
+/// of the candidate tests land in each of several regions, so done one by one it was about
+/// 14 % of a refresh of a real packing, most of it mispredicted branches. In lanes it is the
+/// branch-free form [`formulas::point_triangle_distance_select`], same bits.
+pub(super) struct PokeQueue {
+    /// Chunk lane of the cell and its vertex slot, per queued test.
+    pub cell: [u8; PQ],
+    pub vertex: [u8; PQ],
+    /// The vertex's radius.
+    pub r: [f64; PQ],
+    pub len: usize,
+    /// Gathered positions: `p[0]` the vertex, `p[1..4]` its opposite triangle.
+    p: [[[f64; PQ]; 3]; 4],
+    /// Whether the distance is below the radius.
+    pub hit: [bool; PQ],
+}
+
+impl PokeQueue {
+    pub fn new() -> Self {
+        PokeQueue {
+            cell: [0; PQ],
+            vertex: [0; PQ],
+            r: [0.0; PQ],
+            len: 0,
+            p: [[[0.0; PQ]; 3]; 4],
+            hit: [false; PQ],
+        }
+    }
+
+    /// Queues the candidate vertices (bits of `mask`) of chunk lane `j` with radii `r`,
+    /// without a branch per bit.
+    #[inline(always)]
+    pub fn push(&mut self, j: usize, mask: u8, r: [f64; 4]) {
+        for (v, &rv) in r.iter().enumerate() {
+            // `len` < PQ here: at most 4 pushes per lane and CH lanes per chunk.
+            let k = self.len.min(PQ - 1);
+            self.cell[k] = j as u8;
+            self.vertex[k] = v as u8;
+            self.r[k] = rv;
+            self.len += usize::from(mask & (1 << v) != 0);
+        }
+    }
+}
+
+/// Slots of the triangle opposite each slot (as `formulas`' `OPP`).
+const OPP: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+
+/// Runs the queued tests of `q` on the chunk's gathered positions `cells`, then empties it.
+#[inline(always)]
+pub(super) fn poke_lanes(cells: &CellIn, q: &mut PokeQueue) {
+    let n = q.len;
+    for k in 0..n {
+        let (j, v) = (usize::from(q.cell[k]), usize::from(q.vertex[k]));
+        let o = OPP[v];
+        for (s, slot) in [v, o[0], o[1], o[2]].into_iter().enumerate() {
+            for axis in 0..3 {
+                q.p[s][axis][k] = cells.p[slot][axis][j];
+            }
+        }
+    }
+    // Whole groups of 8 lanes: the compiler emits the vector body only; lanes past `n` hold
+    // stale inputs whose results are never read.
+    let end = ((n + 7) & !7).min(PQ);
+    for k in 0..end {
+        let pt = |s: usize| Vec3::new(q.p[s][0][k], q.p[s][1][k], q.p[s][2][k]);
+        let d = formulas::point_triangle_distance_select(pt(0), pt(1), pt(2), pt(3));
+        q.hit[k] = d < q.r[k];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// xorshift64 uniform numbers in [0, 1).
+    fn uniform(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn same(x: f64, y: f64) -> bool {
+        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan())
+    }
+
+    /// The branch-free distance has the bits of Ericson's branchy one in every region, on
+    /// general triangles and on degenerate ones (collinear, repeated vertices, p in the plane).
+    #[test]
+    fn select_distance_is_bitwise_ericson() {
+        let mut u = uniform(0x853C_49E6_748F_EA9B);
+        let mut v3 = |s: f64| Vec3::new((u() - 0.3) * s, (u() - 0.3) * s, (u() - 0.5) * s);
+        // Regions hit on the unit right triangle, told apart by the closest point.
+        let mut regions = [0u32; 7];
+        for k in 0..200_000 {
+            let (p, a, b, c) = match k % 4 {
+                0 => (
+                    Vec3::new(3.0, 3.0, 2.0).component_mul(&v3(1.0)),
+                    Vec3::zeros(),
+                    Vec3::x(),
+                    Vec3::y(),
+                ),
+                1 => (v3(4.0), v3(3.0), v3(3.0), v3(3.0)),
+                2 => {
+                    let (a, b) = (v3(2.0), v3(2.0));
+                    (v3(3.0), a, b, a + (b - a) * 0.37) // collinear
+                }
+                _ => {
+                    let (a, b, c) = (v3(2.0), v3(2.0), v3(2.0));
+                    let mut p = a + (b - a) * 0.6 + (c - a) * 0.7;
+                    if k % 8 == 3 {
+                        p = a; // on a vertex
+                    }
+                    (p, a, b, c)
+                }
+            };
+            let want = formulas::point_triangle_distance(p, a, b, c);
+            let got = formulas::point_triangle_distance_select(p, a, b, c);
+            assert!(same(want, got), "case {k}: {want:e} vs {got:e}");
+            if k % 4 == 0 {
+                let (x, y) = (p.x, p.y);
+                let r = if x <= 0.0 && y <= 0.0 {
+                    0
+                } else if x >= 1.0 && y <= x - 1.0 {
+                    1
+                } else if y <= 0.0 {
+                    2
+                } else if y >= 1.0 && x <= y - 1.0 {
+                    3
+                } else if x <= 0.0 {
+                    4
+                } else if x + y >= 1.0 {
+                    5
+                } else {
+                    6
+                };
+                regions[r] += 1;
+            }
+        }
+        assert!(regions.iter().all(|&n| n > 500), "{regions:?}");
+    }
+
+    /// The queued lane test gives `formulas::poke_exact`'s decision for every candidate.
+    #[test]
+    fn poke_lanes_match_poke_exact() {
+        let mut u = uniform(0x2545_F491_4F6C_DD1D);
+        let mut cells = CellIn::new();
+        let mut q = PokeQueue::new();
+        let mut hits = 0;
+        for round in 0..300 {
+            let mut pts = [[Vec3::zeros(); 4]; CH];
+            let mut masks = [0u8; CH];
+            let mut radii = [[0.0; 4]; CH];
+            for j in 0..CH {
+                // Flattish cells of unit-spaced points, radii around the spacing.
+                for v in 0..4 {
+                    let z = if round % 2 == 0 { 0.2 } else { 1.0 };
+                    let p = Vec3::new(2.0 * u(), 2.0 * u(), z * u());
+                    pts[j][v] = p;
+                    for axis in 0..3 {
+                        cells.p[v][axis][j] = p[axis];
+                    }
+                    radii[j][v] = 0.3 + u();
+                }
+                masks[j] = (u() * 16.0) as u8;
+                q.push(j, masks[j], radii[j]);
+            }
+            poke_lanes(&cells, &mut q);
+            let mut lane_hit = [false; CH];
+            for k in 0..q.len {
+                lane_hit[usize::from(q.cell[k])] |= q.hit[k];
+            }
+            for j in 0..CH {
+                let want = masks[j] != 0 && formulas::poke_exact(pts[j], radii[j], masks[j]);
+                assert_eq!(lane_hit[j], want, "round {round}, lane {j}");
+                hits += u32::from(want);
+            }
+            q.len = 0;
+        }
+        assert!(hits > 1000 && hits < 300 * CH as u32 - 1000, "{hits}");
+    }
+}

@@ -1,7 +1,7 @@
 //! The passes of [`PoreNetwork::refresh`](super::PoreNetwork::refresh): edges, faces, cells,
 //! local Delaunay check. `rad(v)` is the radius of grain v.
 
-use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, CH};
+use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, CH};
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_POKE_THROUGH,
@@ -72,8 +72,9 @@ pub(super) fn refresh_faces<P: Point3>(
 /// Cell pass: the pieces of [`formulas::cell_hot_with`] (same operations, same bits), chunk by
 /// chunk: gather a chunk into lane arrays, run its arithmetic lane-wise (SIMD) in
 /// [`lanes::cell_lanes`], including the one `atan2` of an equal-radii cell, then set flags, store
-/// and count per cell. The rare exact tests (near-flat sign, poke-through distance) and the
-/// library `atan2` outside the lane domain run out of line.
+/// and count per cell; then the chunk's poke-through candidates in lanes
+/// ([`lanes::poke_lanes`]). The rare exact sign of a near-flat cell and the library `atan2`
+/// outside the lane domain run out of line.
 #[inline(always)]
 pub(super) fn refresh_cells<P: Point3>(
     t: &Triangulation,
@@ -93,6 +94,7 @@ pub(super) fn refresh_cells<P: Point3>(
     let pore_radius = &mut c.pore_radius[..nc];
     let gather = |w: [u32; 4]| w.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (CellIn::new(), CellOut::new());
+    let mut poke = PokeQueue::new();
     let mut base = 0;
     while base < nc {
         let m = (nc - base).min(CH);
@@ -129,10 +131,8 @@ pub(super) fn refresh_cells<P: Point3>(
             let mut fl = formulas::inverted_flag(v6, lmax, || gather(w))
                 | formulas::overlap_flag(l, r, equal);
             let face2 = [0, 1, 2, 3].map(|k| lout.face2[k][j]);
-            let mask = formulas::poke_candidates(n, r, face2);
-            if mask != 0 && formulas::poke_exact(gather(w), r, mask) {
-                fl |= CELL_POKE_THROUGH;
-            }
+            // Candidates are tested below, for the whole chunk at once.
+            poke.push(j, formulas::poke_candidates(n, r, face2), r);
             let gv = if equal {
                 let arg = fdlibm_atan2::or_library(lout.arg[j], lout.im[j], lout.re[j]);
                 formulas::equal_sector_volume_from_arg(arg, r[0])
@@ -143,10 +143,20 @@ pub(super) fn refresh_cells<P: Point3>(
             fl |= clamped;
             (volume[i], grain_volume[i], pore_volume[i], flags_out[i]) = (v, gv, pv, fl);
             rep.inverted_cells += u32::from(fl & CELL_INVERTED != 0);
-            rep.poke_through_cells += u32::from(fl & CELL_POKE_THROUGH != 0);
             rep.clamped_cells += u32::from(fl & CELL_CLAMPED != 0);
             rep.overlap_cells += u32::from(fl & CELL_OVERLAP != 0);
         }
+        // Same decision as `formulas::poke_exact` (any candidate vertex closer than its
+        // radius to its opposite triangle), one lane per candidate.
+        lanes::poke_lanes(&lin, &mut poke);
+        for k in 0..poke.len {
+            let i = base + usize::from(poke.cell[k]);
+            let was = flags_out[i];
+            let now = was | if poke.hit[k] { CELL_POKE_THROUGH } else { 0 };
+            flags_out[i] = now;
+            rep.poke_through_cells += u32::from(now != was);
+        }
+        poke.len = 0;
         base += m;
     }
 }
@@ -183,7 +193,7 @@ pub(super) fn count_non_delaunay<P: Point3>(
         let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
             d2 < r2
         } else {
-            exact_violation(t, pos, c0, far)
+            exact_violation(t, pos, c0, far, flags[c0] & CELL_INVERTED != 0)
         };
         count += u32::from(violated);
     }
@@ -191,18 +201,31 @@ pub(super) fn count_non_delaunay<P: Point3>(
 }
 
 /// Exact local Delaunay test of cell `c` against vertex `far`, sign-corrected for orientation.
-/// Rare (near ties and badly shaped cells), so kept out of the float-filter loop.
+/// Rare (near ties and badly shaped cells), so kept out of the float-filter loop. The cell's
+/// orientation is known from its flag: `inverted` is false exactly when robust's orient3d of
+/// the stored tuple is positive ([`formulas::inverted_flag`] is exact), so orient3d is only
+/// evaluated for inverted cells, to tell a flat one (never violated) from a negative one.
 #[cold]
 #[inline(never)]
-fn exact_violation<P: Point3>(t: &Triangulation, pos: &[P], c: usize, far: u32) -> bool {
+fn exact_violation<P: Point3>(
+    t: &Triangulation,
+    pos: &[P],
+    c: usize,
+    far: u32,
+    inverted: bool,
+) -> bool {
     let q = |i: u32| {
         let v = pos[i as usize].vec3();
         [v.x, v.y, v.z]
     };
     let w = t.cells[c];
+    let p = [q(w[0]), q(w[1]), q(w[2]), q(w[3])];
     // The kernel's predicates: the exact signs of robust's orient3d and insphere, with cheaper
     // floating-point filters in front.
-    let o = predicates::orient3d_inline(q(w[0]), q(w[1]), q(w[2]), q(w[3]));
-    let s = predicates::insphere_filtered(q(w[0]), q(w[1]), q(w[2]), q(w[3]), q(far));
-    (o > 0.0 && s > 0.0) || (o < 0.0 && s < 0.0)
+    let s = predicates::insphere_filtered(p[0], p[1], p[2], p[3], q(far));
+    if !inverted {
+        return s > 0.0;
+    }
+    let o = predicates::orient3d_inline(p[0], p[1], p[2], p[3]);
+    o < 0.0 && s < 0.0
 }
