@@ -6,7 +6,7 @@ use robust::{insphere, orient3d, Coord3D};
 
 /// `robust`'s point type from an array.
 #[inline(always)]
-pub(super) fn c3(p: [f64; 3]) -> Coord3D<f64> {
+pub(crate) fn c3(p: [f64; 3]) -> Coord3D<f64> {
     Coord3D {
         x: p[0],
         y: p[1],
@@ -31,6 +31,46 @@ const INSPHERE_STATIC_SQ: f64 = INSPHERE_STATIC * INSPHERE_STATIC;
 /// exact one.
 #[inline(always)]
 pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> f64 {
+    let (det, l) = insphere_det(a, b, c, d, e);
+    // Branches, not the selects of `insphere_float`: in the kernel's conflict test they are
+    // well predicted and skip the bound's arithmetic (measured: 1.6 % more instructions per
+    // build with selects).
+    if l > 1e-50 && l < 1e50 {
+        let l2 = l * l;
+        if det * det > INSPHERE_STATIC_SQ * (l2 * l2 * l) {
+            return det;
+        }
+    }
+    insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
+}
+
+/// The float stage of [`insphere_filtered`]: the determinant and whether the static bound
+/// certifies its sign (then it is the exact sign). Branch-free, so a loop over lanes of queued
+/// tests vectorizes.
+#[inline(always)]
+pub fn insphere_float(
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+    d: [f64; 3],
+    e: [f64; 3],
+) -> (f64, bool) {
+    let (det, l) = insphere_det(a, b, c, d, e);
+    let l2 = l * l;
+    let certified = (l > 1e-50) & (l < 1e50) & (det * det > INSPHERE_STATIC_SQ * (l2 * l2 * l));
+    (det, certified)
+}
+
+/// Shewchuk's first-stage insphere determinant (same operations, same order as robust's) and
+/// the largest lift L. Every coordinate difference is at most √L in magnitude, so the static
+/// bound 72·M⁵·errA holds with M² = L. Comparing squares, det² > (72·errA)²·L⁵, needs no
+/// square root and only three max operations (instead of twelve abs and eleven max); the
+/// constant's 2 % margin covers the rounding of det², of L⁵ and of the lifts. L ≤ 3 M², so the
+/// bound is at most 3^2.5 ≈ 16 times looser: still far below the determinant of any
+/// configuration that is not nearly cospherical. Within [1e-50, 1e50] for L the squared bound
+/// neither under- nor overflows.
+#[inline(always)]
+fn insphere_det(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> (f64, f64) {
     let aex = a[0] - e[0];
     let bex = b[0] - e[0];
     let cex = c[0] - e[0];
@@ -58,21 +98,8 @@ pub fn insphere_filtered(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: 
     let clift = cex * cex + cey * cey + cez * cez;
     let dlift = dex * dex + dey * dey + dez * dez;
     let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
-    // Every coordinate difference is at most √L in magnitude, L the largest lift, so the
-    // static bound 72·M⁵·errA holds with M² = L. Comparing squares, det² > (72·errA)²·L⁵,
-    // needs no square root and only three max operations (instead of twelve abs and eleven
-    // max); the constant's 2 % margin covers the rounding of det², of L⁵ and of the lifts.
-    // L ≤ 3 M², so the bound is at most 3^2.5 ≈ 16 times looser: still far below the
-    // determinant of any configuration that is not nearly cospherical.
     let mx = |a: f64, b: f64| if a > b { a } else { b };
-    let l = mx(mx(alift, blift), mx(clift, dlift));
-    if l > 1e-50 && l < 1e50 {
-        let l2 = l * l;
-        if det * det > INSPHERE_STATIC_SQ * (l2 * l2 * l) {
-            return det;
-        }
-    }
-    insphere(c3(a), c3(b), c3(c), c3(d), c3(e))
+    (det, mx(mx(alift, blift), mx(clift, dlift)))
 }
 
 /// Shewchuk's first-stage relative error bound of `orient3d`, (7 + 56ε)ε.
@@ -142,11 +169,14 @@ mod tests {
     fn assert_same_sign(pts: [[f64; 3]; 5], what: &str) {
         let exact = insphere(c3(pts[0]), c3(pts[1]), c3(pts[2]), c3(pts[3]), c3(pts[4]));
         let fast = insphere_filtered(pts[0], pts[1], pts[2], pts[3], pts[4]);
-        assert_eq!(
-            exact.signum() as i32 * i32::from(exact != 0.0),
-            fast.signum() as i32 * i32::from(fast != 0.0),
-            "{what}"
-        );
+        let sign = |x: f64| x.signum() as i32 * i32::from(x != 0.0);
+        assert_eq!(sign(exact), sign(fast), "{what}");
+        // The branch-free stage certifies only exact signs, and agrees with the filtered one.
+        let (det, certified) = insphere_float(pts[0], pts[1], pts[2], pts[3], pts[4]);
+        if certified {
+            assert_eq!(sign(det), sign(exact), "{what}");
+            assert_eq!(det.to_bits(), fast.to_bits(), "{what}");
+        }
     }
 
     /// The filtered predicate has the exact sign on random, near-cospherical and exactly

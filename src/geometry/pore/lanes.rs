@@ -12,6 +12,7 @@
 //! (`tests/network_digest.rs` guards that).
 
 use super::formulas;
+use crate::geometry::delaunay::predicates;
 use crate::math::{fdlibm_atan2, Vec3};
 
 /// Cells per chunk: the lane arrays (≈ 9 kB) stay in L1.
@@ -236,6 +237,65 @@ pub(super) fn poke_lanes(cells: &CellIn, q: &mut PokeQueue) {
         let pt = |s: usize| Vec3::new(q.p[s][0][k], q.p[s][1][k], q.p[s][2][k]);
         let d = formulas::point_triangle_distance_select(pt(0), pt(1), pt(2), pt(3));
         q.hit[k] = d < q.r[k];
+    }
+}
+
+/// Faces of non-inverted, badly shaped or near-tie cells queued for the exact local Delaunay
+/// test: the float stage of the kernel's insphere ([`predicates::insphere_float`]) in lanes,
+/// the adaptive predicate only where that cannot certify the sign. On a real packing (wall
+/// layers of coplanar centres, so many flat cells) some 6 600 faces per refresh need it; one
+/// call each was ≈ 8 % of the refresh.
+pub(super) struct SphereQueue {
+    pub len: usize,
+    /// The cell's four vertices in stored order, then the far vertex: `p[s][axis][lane]`.
+    pub p: [[[f64; CH]; 3]; 5],
+    pub det: [f64; CH],
+    pub certified: [bool; CH],
+}
+
+impl SphereQueue {
+    pub fn new() -> Self {
+        SphereQueue {
+            len: 0,
+            p: [[[0.0; CH]; 3]; 5],
+            det: [0.0; CH],
+            certified: [false; CH],
+        }
+    }
+
+    /// Queues the test of the cell with vertex positions `w` against `far` (`len` < CH).
+    #[inline(always)]
+    pub fn push(&mut self, w: [Vec3; 4], far: Vec3) {
+        let k = self.len;
+        for (s, q) in [w[0], w[1], w[2], w[3], far].into_iter().enumerate() {
+            self.p[s][0][k] = q.x;
+            self.p[s][1][k] = q.y;
+            self.p[s][2][k] = q.z;
+        }
+        self.len += 1;
+    }
+
+    /// Point `s` of lane `k`.
+    #[inline(always)]
+    pub fn point(&self, s: usize, k: usize) -> [f64; 3] {
+        [self.p[s][0][k], self.p[s][1][k], self.p[s][2][k]]
+    }
+}
+
+/// The float insphere stage of every queued lane.
+#[inline(always)]
+pub(super) fn sphere_lanes(q: &mut SphereQueue) {
+    let end = ((q.len + 7) & !7).min(CH);
+    for k in 0..end {
+        let (det, ok) = predicates::insphere_float(
+            q.point(0, k),
+            q.point(1, k),
+            q.point(2, k),
+            q.point(3, k),
+            q.point(4, k),
+        );
+        q.det[k] = det;
+        q.certified[k] = ok;
     }
 }
 

@@ -1,7 +1,7 @@
 //! The passes of [`PoreNetwork::refresh`](super::PoreNetwork::refresh): edges, faces, cells,
 //! local Delaunay check. `rad(v)` is the radius of grain v.
 
-use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, CH};
+use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SphereQueue, CH};
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_POKE_THROUGH,
@@ -175,6 +175,7 @@ pub(super) fn count_non_delaunay<P: Point3>(
     let nc = c.volume.len();
     let (centre, radius) = (&c.circumcentre[..nc], &c.circumradius[..nc]);
     let (flags, volume) = (&c.flags[..nc], &c.volume[..nc]);
+    let mut queue = SphereQueue::new();
     for (&far, fc) in face_far.iter().zip(t.face_cells.iter()) {
         if far == NONE {
             continue;
@@ -182,50 +183,72 @@ pub(super) fn count_non_delaunay<P: Point3>(
         // Float filter on the stored circumsphere. The computed circumcentre's relative error
         // grows like ε·R³/V; with V ≥ 1e-9·R³ it stays far below the 1e-6 margin, so the
         // float answer is certain outside that margin. Near ties, inverted and sliver cells
-        // go to the exact predicate.
+        // go to the exact predicate: queued for the lanes, inverted ones (which need their
+        // orientation too) one by one.
         let c0 = fc[0] as usize;
         let cc = Vec3::from(centre[c0]);
         let rc = radius[c0];
         let r2 = rc * rc;
-        let d2 = (pos[far as usize].vec3() - cc).norm_squared();
-        let well_shaped =
-            flags[c0] & CELL_INVERTED == 0 && r2.is_finite() && volume[c0] > 1e-9 * r2 * rc;
-        let violated = if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
-            d2 < r2
+        let fp = pos[far as usize].vec3();
+        let d2 = (fp - cc).norm_squared();
+        let inverted = flags[c0] & CELL_INVERTED != 0;
+        let well_shaped = !inverted && r2.is_finite() && volume[c0] > 1e-9 * r2 * rc;
+        if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
+            count += u32::from(d2 < r2);
+        } else if inverted {
+            count += u32::from(exact_inverted_violation(t, pos, c0, far));
         } else {
-            exact_violation(t, pos, c0, far, flags[c0] & CELL_INVERTED != 0)
-        };
-        count += u32::from(violated);
+            queue.push(t.cells[c0].map(|v| pos[v as usize].vec3()), fp);
+            if queue.len == CH {
+                count += resolve(&mut queue);
+            }
+        }
     }
+    count + resolve(&mut queue)
+}
+
+/// Decides the queued tests, then empties the queue: a cell that is not inverted is positive
+/// in robust's sense ([`formulas::inverted_flag`] is exact), so its far vertex violates
+/// exactly when the insphere determinant is positive; the float stage's sign where it is
+/// certified, the adaptive predicate's elsewhere (the sign of
+/// [`predicates::insphere_filtered`] either way).
+#[inline(always)]
+fn resolve(q: &mut SphereQueue) -> u32 {
+    lanes::sphere_lanes(q);
+    let mut count = 0;
+    for k in 0..q.len {
+        let s = if q.certified[k] {
+            q.det[k]
+        } else {
+            exact_insphere(q, k)
+        };
+        count += u32::from(s > 0.0);
+    }
+    q.len = 0;
     count
 }
 
-/// Exact local Delaunay test of cell `c` against vertex `far`, sign-corrected for orientation.
-/// Rare (near ties and badly shaped cells), so kept out of the float-filter loop. The cell's
-/// orientation is known from its flag: `inverted` is false exactly when robust's orient3d of
-/// the stored tuple is positive ([`formulas::inverted_flag`] is exact), so orient3d is only
-/// evaluated for inverted cells, to tell a flat one (never violated) from a negative one.
+/// The adaptive insphere of queued lane `k` (near-cospherical points).
 #[cold]
 #[inline(never)]
-fn exact_violation<P: Point3>(
-    t: &Triangulation,
-    pos: &[P],
-    c: usize,
-    far: u32,
-    inverted: bool,
-) -> bool {
+fn exact_insphere(q: &SphereQueue, k: usize) -> f64 {
+    let p = |s: usize| predicates::c3(q.point(s, k));
+    robust::insphere(p(0), p(1), p(2), p(3), p(4))
+}
+
+/// Exact local Delaunay test of the inverted cell `c` against vertex `far`: orient3d tells a
+/// flat cell (never violated) from a negative one, whose far vertex violates when the
+/// insphere determinant is negative.
+#[cold]
+#[inline(never)]
+fn exact_inverted_violation<P: Point3>(t: &Triangulation, pos: &[P], c: usize, far: u32) -> bool {
     let q = |i: u32| {
         let v = pos[i as usize].vec3();
         [v.x, v.y, v.z]
     };
     let w = t.cells[c];
     let p = [q(w[0]), q(w[1]), q(w[2]), q(w[3])];
-    // The kernel's predicates: the exact signs of robust's orient3d and insphere, with cheaper
-    // floating-point filters in front.
-    let s = predicates::insphere_filtered(p[0], p[1], p[2], p[3], q(far));
-    if !inverted {
-        return s > 0.0;
-    }
     let o = predicates::orient3d_inline(p[0], p[1], p[2], p[3]);
+    let s = predicates::insphere_filtered(p[0], p[1], p[2], p[3], q(far));
     o < 0.0 && s < 0.0
 }
