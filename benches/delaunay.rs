@@ -24,8 +24,8 @@
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
 //! `*refresh5k` builds (outside the measurement when callgrind is run with
 //! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
-//! `refresh5k-perf` refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately), for
-//! `perf record`.
+//! `refresh5k-perf` refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately) and
+//! `build5k-perf` builds it (shuffled ids) 300 times, for `perf record`.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -186,6 +186,12 @@ fn single(case: &str) {
         "build5k" => build(cd_packing(5_000, true)),
         "build100k" => build(cd_packing(100_000, true)),
         "refresh5k" => refresh(cd_refresh()),
+        "build5k-perf" => {
+            let pts = cd_packing(5_000, true);
+            for _ in 0..300 {
+                std::hint::black_box(Triangulation::build(&pts).expect("packing triangulates"));
+            }
+        }
         "refresh5k-perf" => {
             let mut c = cd_refresh();
             for k in 0..2000 {
@@ -197,7 +203,7 @@ fn single(case: &str) {
         "lattice-build100k" => build(lattice(100_000, 0.55, 42, true)),
         "lattice-refresh5k" => refresh(lattice_refresh()),
         _ => panic!(
-            "unknown case {case:?}: build5k, build100k, refresh5k, refresh5k-perf, \
+            "unknown case {case:?}: build5k, build100k, refresh5k, build5k-perf, refresh5k-perf, \
              lattice-build5k, lattice-build100k, lattice-refresh5k"
         ),
     }
