@@ -8,7 +8,7 @@
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wetgran::geometry::delaunay::Triangulation;
-use wetgran::geometry::pore::PoreNetwork;
+use wetgran::geometry::pore::{PoreNetwork, WallExclusion, WallPlane, FACE_NON_DELAUNAY};
 
 /// FNV-1a over 64-bit words: simple, stable across platforms and Rust versions.
 struct Fnv(u64);
@@ -110,7 +110,15 @@ fn net_digest(net: &PoreNetwork, h: &mut Fnv) {
     h.f64s(f.area.iter().copied());
     h.f64s(f.void_area.iter().copied());
     h.f64s(f.throat_radius.iter().copied());
-    h.u32s(f.flags.iter().map(|&x| u32::from(x)));
+    // FACE_NON_DELAUNAY (session 8) is masked so the reference digests still guard every
+    // other bit; the flag itself is checked against the report's count.
+    h.u32s(f.flags.iter().map(|&x| u32::from(x & !FACE_NON_DELAUNAY)));
+    let flagged = f
+        .flags
+        .iter()
+        .filter(|&&x| x & FACE_NON_DELAUNAY != 0)
+        .count();
+    assert_eq!(flagged as u32, net.last_refresh().non_delaunay_faces);
     let e = net.edges();
     h.f64s(e.length.iter().copied());
     h.f64s(e.gap.iter().copied());
@@ -268,6 +276,29 @@ fn cd_packing_digest_is_unchanged() {
     assert!(
         r.inverted_cells > 1000 && r.non_delaunay_faces > 1000 && r.poke_through_cells > 1000,
         "{r:?}"
+    );
+    // Inside the liquid region (more than 2R from walls placed against the outer grains) no
+    // cell has inverted at 1 % strain: the inverted cells are the wall layers' flat cells.
+    let walls: Vec<WallPlane> = (0..3)
+        .flat_map(|k| {
+            let lo = e1.iter().map(|p| p[k]).fold(f64::MAX, f64::min) - 1.0;
+            let hi = e1.iter().map(|p| p[k]).fold(f64::MIN, f64::max) + 1.0;
+            let mut n = [0.0; 3];
+            n[k] = 1.0;
+            let m = n.map(|x| -x);
+            [
+                WallPlane::new(n, lo).unwrap(),
+                WallPlane::new(m, -hi).unwrap(),
+            ]
+        })
+        .collect();
+    net.update_eligibility(&e1, &walls, WallExclusion::for_radius(1.0))
+        .expect("valid planes");
+    let d = net.eligible_defects();
+    assert_eq!(d.inverted_cells, 0, "{d:?}");
+    assert!(
+        d.non_delaunay_faces > 0 && d.non_delaunay_faces < r.non_delaunay_faces / 2,
+        "{d:?}"
     );
     println!("CD packing digest {:#018x}", h.0);
     assert_eq!(h.0, CD_PACKING);

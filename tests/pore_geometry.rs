@@ -11,7 +11,8 @@ use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use wetgran::geometry::delaunay::LOCAL_EDGES;
 use wetgran::geometry::pore::{
-    formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED, CELL_POKE_THROUGH,
+    formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED,
+    CELL_POKE_THROUGH, FACE_NON_DELAUNAY,
 };
 use wetgran::math::Vec3;
 
@@ -412,6 +413,14 @@ fn refresh_is_allocation_free_reversible_and_counts_damage() {
         rep.non_delaunay_faces as usize,
         net.topology().count_non_delaunay_faces(&moved_arr)
     );
+    // And the faces it flags are exactly the ones the exact checker finds.
+    for (f, &fl) in net.faces().flags.iter().enumerate() {
+        assert_eq!(
+            fl & FACE_NON_DELAUNAY != 0,
+            net.topology().face_violates_delaunay(&moved_arr, f as u32),
+            "face {f}"
+        );
+    }
     assert!(
         rep.non_delaunay_faces > 0,
         "0.4 R moves should break some faces"

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 pub use formulas::{
     CellDetail, FaceDetail, CELL_CLAMPED, CELL_DEGENERATE, CELL_INVERTED, CELL_OVERLAP,
-    CELL_POKE_THROUGH, FACE_CLAMPED, FACE_POKE_THROUGH,
+    CELL_POKE_THROUGH, FACE_CLAMPED, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
 };
 
 /// Anything that can serve as a position: `[f64; 3]` or [`Vec3`].
@@ -166,7 +166,28 @@ pub struct RefreshReport {
 }
 
 impl RefreshReport {
-    /// Whether the topology no longer is a valid Delaunay triangulation of the positions.
+    /// Whether the topology no longer is a valid Delaunay triangulation of the positions,
+    /// anywhere. In a sample between walls this holds from the first steps of a run: the
+    /// centres of a wall layer are coplanar to the solver's tolerance, and the flat cells they
+    /// form flip with the smallest motion (measured on the 5 000-grain CD packing of
+    /// `tests/data`: 1 726 inverted cells and 2 860 non-Delaunay faces at ε_A = 0.07 %, none of
+    /// them liquid-eligible until ε_A = 1.5 %). [`PoreNetwork::eligible_defects`] counts only
+    /// the liquid region.
+    pub fn needs_retriangulation(&self) -> bool {
+        self.inverted_cells > 0 || self.non_delaunay_faces > 0
+    }
+}
+
+/// Defects of the last refresh inside the liquid-eligible region (cells and faces whose
+/// vertices are all eligible, see [`PoreNetwork::update_eligibility`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EligibleDefects {
+    pub inverted_cells: u32,
+    pub non_delaunay_faces: u32,
+}
+
+impl EligibleDefects {
+    /// Whether the topology is no longer Delaunay where liquid may live.
     pub fn needs_retriangulation(&self) -> bool {
         self.inverted_cells > 0 || self.non_delaunay_faces > 0
     }
@@ -394,7 +415,8 @@ impl PoreNetwork {
             &mut self.cells,
             &mut rep,
         );
-        rep.non_delaunay_faces = passes::count_non_delaunay(t, &self.face_far, pos, &self.cells);
+        rep.non_delaunay_faces =
+            passes::count_non_delaunay(t, &self.face_far, pos, &self.cells, &mut self.faces.flags);
         rep
     }
 
@@ -432,6 +454,25 @@ impl PoreNetwork {
             self.edges.eligible[ei] = pair.iter().all(|&v| ve[v as usize]);
         }
         Ok(())
+    }
+
+    /// Inverted cells and non-Delaunay faces of the last refresh among the liquid-eligible
+    /// ones: the re-triangulation criterion for a sample between walls, whose wall layers make
+    /// the global counts of [`RefreshReport`] non-zero almost at once. One pass over the cell
+    /// and face flags (no allocation); eligibility as of the last
+    /// [`PoreNetwork::update_eligibility`].
+    pub fn eligible_defects(&self) -> EligibleDefects {
+        let count = |flags: &[u8], eligible: &[bool], bit: u8| {
+            flags
+                .iter()
+                .zip(eligible)
+                .map(|(&f, &e)| u32::from(e & (f & bit != 0)))
+                .sum()
+        };
+        EligibleDefects {
+            inverted_cells: count(&self.cells.flags, &self.cells.eligible, CELL_INVERTED),
+            non_delaunay_faces: count(&self.faces.flags, &self.faces.eligible, FACE_NON_DELAUNAY),
+        }
     }
 
     /// Whether liquid structures may live in cell `c`: wall-eligible and not degenerate.

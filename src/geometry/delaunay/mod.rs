@@ -184,8 +184,15 @@ impl Triangulation {
     /// Delaunay triangulation of `pts`; grows as the points move away from it.
     pub fn count_non_delaunay_faces(&self, pts: &[[f64; 3]]) -> usize {
         (0..self.faces.len() as u32)
-            .filter(|&f| topology::face_violates_delaunay(self, pts, f))
+            .filter(|&f| self.face_violates_delaunay(pts, f))
             .count()
+    }
+
+    /// Whether interior face `f` violates the local Delaunay property for `pts` (exact
+    /// predicate, one face at a time: the reference the refresh's filtered test is checked
+    /// against).
+    pub fn face_violates_delaunay(&self, pts: &[[f64; 3]], f: u32) -> bool {
+        topology::face_violates_delaunay(self, pts, f)
     }
 }
 

@@ -28,6 +28,9 @@ pub const CELL_DEGENERATE: u8 = CELL_INVERTED | CELL_POKE_THROUGH | CELL_CLAMPED
 pub const FACE_POKE_THROUGH: u8 = 1;
 /// Face flag: the throat void area was negative and clamped to 0.
 pub const FACE_CLAMPED: u8 = 2;
+/// Face flag: the face is no longer locally Delaunay (the far vertex lies strictly inside the
+/// circumsphere of its lower cell); set by the refresh's local Delaunay test.
+pub const FACE_NON_DELAUNAY: u8 = 4;
 
 /// Hot per-cell numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -296,6 +296,8 @@ pub(super) fn poke_lanes(cells: &CellIn, q: &mut PokeQueue) {
 /// call each was ≈ 8 % of the refresh.
 pub(super) struct SphereQueue {
     pub len: usize,
+    /// The face of each queued test.
+    pub face: [u32; CH],
     /// The cell's four vertices in stored order, then the far vertex: `p[s][axis][lane]`.
     pub p: [[[f64; CH]; 3]; 5],
     pub det: [f64; CH],
@@ -306,16 +308,19 @@ impl SphereQueue {
     pub fn new() -> Self {
         SphereQueue {
             len: 0,
+            face: [0; CH],
             p: [[[0.0; CH]; 3]; 5],
             det: [0.0; CH],
             certified: [false; CH],
         }
     }
 
-    /// Queues the test of the cell with vertex positions `w` against `far` (`len` < CH).
+    /// Queues the test of face `face`: the cell with vertex positions `w` against `far`
+    /// (`len` < CH).
     #[inline(always)]
-    pub fn push(&mut self, w: [Vec3; 4], far: Vec3) {
+    pub fn push(&mut self, face: u32, w: [Vec3; 4], far: Vec3) {
         let k = self.len;
+        self.face[k] = face;
         for (s, q) in [w[0], w[1], w[2], w[3], far].into_iter().enumerate() {
             self.p[s][0][k] = q.x;
             self.p[s][1][k] = q.y;

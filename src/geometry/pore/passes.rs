@@ -6,7 +6,7 @@ use super::lanes::{
 };
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
-    CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_POKE_THROUGH,
+    CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
 };
 use crate::geometry::delaunay::{predicates, Triangulation, NONE};
 use crate::math::{fdlibm_atan2, Vec3};
@@ -187,21 +187,24 @@ pub(super) fn refresh_cells<P: Point3>(
 }
 
 /// Interior faces whose far vertex lies strictly inside the circumsphere of the face's lower
-/// cell.
+/// cell: counted, and flagged `FACE_NON_DELAUNAY` in `face_flags` (whose other bits the face
+/// pass has just set).
 #[inline(always)]
 pub(super) fn count_non_delaunay<P: Point3>(
     t: &Triangulation,
     face_far: &[u32],
     pos: &[P],
     c: &CellArrays,
+    face_flags: &mut [u8],
 ) -> u32 {
+    let face_flags = &mut face_flags[..face_far.len()];
     let mut count = 0;
     // All cell arrays re-sliced to one length, so one bounds check on c0 covers every read.
     let nc = c.volume.len();
     let (centre, radius) = (&c.circumcentre[..nc], &c.circumradius[..nc]);
     let (flags, volume) = (&c.flags[..nc], &c.volume[..nc]);
     let mut queue = SphereQueue::new();
-    for (&far, fc) in face_far.iter().zip(t.face_cells.iter()) {
+    for (f, (&far, fc)) in face_far.iter().zip(t.face_cells.iter()).enumerate() {
         if far == NONE {
             continue;
         }
@@ -219,17 +222,24 @@ pub(super) fn count_non_delaunay<P: Point3>(
         let inverted = flags[c0] & CELL_INVERTED != 0;
         let well_shaped = !inverted && r2.is_finite() && volume[c0] > 1e-9 * r2 * rc;
         if well_shaped && (d2 - r2).abs() > 1e-6 * r2 {
-            count += u32::from(d2 < r2);
+            // A branch: violations are rare (a few % of faces), so it is well predicted and
+            // the flag store is skipped for most faces.
+            if d2 < r2 {
+                count += 1;
+                face_flags[f] |= FACE_NON_DELAUNAY;
+            }
         } else if inverted {
-            count += u32::from(exact_inverted_violation(t, pos, c0, far));
+            let v = exact_inverted_violation(t, pos, c0, far);
+            count += u32::from(v);
+            face_flags[f] |= u8::from(v) * FACE_NON_DELAUNAY;
         } else {
-            queue.push(t.cells[c0].map(|v| pos[v as usize].vec3()), fp);
+            queue.push(f as u32, t.cells[c0].map(|v| pos[v as usize].vec3()), fp);
             if queue.len == CH {
-                count += resolve(&mut queue);
+                count += resolve(&mut queue, face_flags);
             }
         }
     }
-    count + resolve(&mut queue)
+    count + resolve(&mut queue, face_flags)
 }
 
 /// Decides the queued tests, then empties the queue: a cell that is not inverted is positive
@@ -238,7 +248,7 @@ pub(super) fn count_non_delaunay<P: Point3>(
 /// certified, the adaptive predicate's elsewhere (the sign of
 /// [`predicates::insphere_filtered`] either way).
 #[inline(always)]
-fn resolve(q: &mut SphereQueue) -> u32 {
+fn resolve(q: &mut SphereQueue, face_flags: &mut [u8]) -> u32 {
     lanes::sphere_lanes(q);
     let mut count = 0;
     for k in 0..q.len {
@@ -247,7 +257,9 @@ fn resolve(q: &mut SphereQueue) -> u32 {
         } else {
             exact_insphere(q, k)
         };
-        count += u32::from(s > 0.0);
+        let v = s > 0.0;
+        count += u32::from(v);
+        face_flags[q.face[k] as usize] |= u8::from(v) * FACE_NON_DELAUNAY;
     }
     q.len = 0;
     count
