@@ -173,17 +173,6 @@ pub fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
-/// [`point_segment_distance`] without branches, the same bits (for lanes of queued tests): the
-/// parameter is computed whatever the length and replaced by 0 for a zero-length segment, as
-/// the branchy form does.
-#[inline(always)]
-pub(crate) fn point_segment_distance_select(p: Vec3, a: Vec3, b: Vec3) -> f64 {
-    let ab = b - a;
-    let l2 = ab.dot(&ab);
-    let t = pick(l2 > 0.0, ((p - a).dot(&ab) / l2).clamp(0.0, 1.0), 0.0);
-    (p - (a + ab * t)).norm()
-}
-
 /// Circumcentre of the tet (a, b, c, d) and 6 × its signed volume in the right-handed sense,
 /// (b−a)·((c−a)×(d−a)). A flat tet gives a non-finite centre.
 #[inline]
@@ -454,29 +443,6 @@ pub(crate) fn face_finish_equal(
     // The angles of a triangle sum to π.
     let sectors = 0.5 * PI * r * r;
     face_finish(p, [r; 3], b, sectors, rcc - r)
-}
-
-/// [`face_finish_equal`] without branches and without the exact poke-through test, the same
-/// bits: the hot face numbers with only `FACE_CLAMPED` set, and the poke-through candidates
-/// (bit i: the circle of vertex i may cross the opposite side) for the caller to test.
-#[inline(always)]
-pub(crate) fn face_finish_equal_select(r: f64, b: &FaceBase, rcc: f64) -> (FaceHot, u8) {
-    let sectors = 0.5 * PI * r * r;
-    let area = 0.5 * b.nn;
-    let raw = area - sectors;
-    let clamped = raw < 0.0;
-    let l2 = [b.lw2, b.lv2, b.lu2];
-    let mut mask = 0u8;
-    for (i, &l2) in l2.iter().enumerate() {
-        mask |= u8::from(b.n2 < r * r * l2) << i;
-    }
-    let hot = FaceHot {
-        area,
-        void_area: pick(clamped, 0.0, raw),
-        throat_radius: rcc - r,
-        flags: u8::from(clamped) * FACE_CLAMPED,
-    };
-    (hot, mask)
 }
 
 #[inline(never)]

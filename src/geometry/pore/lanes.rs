@@ -97,28 +97,26 @@ pub(super) fn cell_lanes(i: &CellIn, o: &mut CellOut) {
     }
 }
 
-/// Gathered vertex positions `p[v][axis][lane]` and radii of a chunk of faces.
+/// Gathered vertex positions of a chunk of faces, `p[v][axis][lane]`.
 pub(super) struct FaceIn {
     pub p: [[[f64; CH]; 3]; 3],
-    pub r: [[f64; CH]; 3],
 }
 
-/// Lane results of a chunk of faces: the hot numbers of a face with equal radii (the first
-/// vertex's radius; unread for a face with unequal radii), `FACE_CLAMPED` only, and its
-/// poke-through candidates.
+/// Lane results of a chunk of faces: the scalars of [`formulas::FaceBase`] and the
+/// circumradius (used for equal radii).
 pub(super) struct FaceOut {
-    pub area: [f64; CH],
-    pub void_area: [f64; CH],
-    pub throat: [f64; CH],
-    pub flags: [u8; CH],
-    pub mask: [u8; CH],
+    pub n2: [f64; CH],
+    pub nn: [f64; CH],
+    pub lu2: [f64; CH],
+    pub lv2: [f64; CH],
+    pub lw2: [f64; CH],
+    pub rcc: [f64; CH],
 }
 
 impl FaceIn {
     pub fn new() -> Self {
         FaceIn {
             p: [[[0.0; CH]; 3]; 3],
-            r: [[0.0; CH]; 3],
         }
     }
 }
@@ -126,92 +124,45 @@ impl FaceIn {
 impl FaceOut {
     pub fn new() -> Self {
         FaceOut {
-            area: [0.0; CH],
-            void_area: [0.0; CH],
-            throat: [0.0; CH],
-            flags: [0; CH],
-            mask: [0; CH],
+            n2: [0.0; CH],
+            nn: [0.0; CH],
+            lu2: [0.0; CH],
+            lv2: [0.0; CH],
+            lw2: [0.0; CH],
+            rcc: [0.0; CH],
+        }
+    }
+
+    /// Lane `j` as a [`formulas::FaceBase`] (side vectors zero: the finishing step does not
+    /// read them).
+    #[inline(always)]
+    pub fn base(&self, j: usize) -> formulas::FaceBase {
+        formulas::FaceBase {
+            u: Vec3::zeros(),
+            v: Vec3::zeros(),
+            w: Vec3::zeros(),
+            n2: self.n2[j],
+            nn: self.nn[j],
+            lu2: self.lu2[j],
+            lv2: self.lv2[j],
+            lw2: self.lw2[j],
         }
     }
 }
 
-/// The arithmetic of every lane of a face chunk, branch-free ([`formulas::FaceBase::new`],
-/// [`formulas::equal_circumradius`] and [`formulas::face_finish_equal_select`], the
-/// operations of `formulas::face_hot` for equal radii).
+/// The arithmetic of every lane of a face chunk, branch-free ([`formulas::FaceBase::new`] and
+/// [`formulas::equal_circumradius`], as in `formulas::face_hot`).
 #[inline(always)]
 pub(super) fn face_lanes(i: &FaceIn, o: &mut FaceOut) {
     for j in 0..CH {
         let p = [0, 1, 2].map(|v| Vec3::new(i.p[v][0][j], i.p[v][1][j], i.p[v][2][j]));
         let b = formulas::FaceBase::new(p);
-        let rcc = formulas::equal_circumradius(&b);
-        let (h, mask) = formulas::face_finish_equal_select(i.r[0][j], &b, rcc);
-        o.area[j] = h.area;
-        o.void_area[j] = h.void_area;
-        o.throat[j] = h.throat_radius;
-        o.flags[j] = h.flags;
-        o.mask[j] = mask;
-    }
-}
-
-/// Queued poke-through tests of a face chunk (the circle of vertex v of face j may cross the
-/// opposite side): the point–segment distance in lanes, branch-free and with the same bits
-/// ([`formulas::point_segment_distance_select`]); one call per candidate face was ≈ 3 % of a
-/// refresh of the real packing.
-pub(super) struct SegmentQueue {
-    pub face: [u8; 3 * CH],
-    pub vertex: [u8; 3 * CH],
-    pub len: usize,
-    /// Gathered positions: `p[0]` the vertex, `p[1..3]` its opposite side; and its radius.
-    p: [[[f64; 3 * CH]; 3]; 3],
-    r: [f64; 3 * CH],
-    pub hit: [bool; 3 * CH],
-}
-
-impl SegmentQueue {
-    pub fn new() -> Self {
-        SegmentQueue {
-            face: [0; 3 * CH],
-            vertex: [0; 3 * CH],
-            len: 0,
-            p: [[[0.0; 3 * CH]; 3]; 3],
-            r: [0.0; 3 * CH],
-            hit: [false; 3 * CH],
-        }
-    }
-
-    /// Queues the candidate vertices (bits of `mask`) of face lane `j`, without a branch per
-    /// bit.
-    #[inline(always)]
-    pub fn push(&mut self, j: usize, mask: u8) {
-        for v in 0..3 {
-            // `len` < 3·CH here: at most 3 pushes per lane and CH lanes per chunk.
-            let k = self.len.min(3 * CH - 1);
-            self.face[k] = j as u8;
-            self.vertex[k] = v as u8;
-            self.len += usize::from(mask & (1 << v) != 0);
-        }
-    }
-}
-
-/// Runs the queued tests of `q` on the chunk's gathered positions and radii `faces`.
-#[inline(always)]
-pub(super) fn segment_lanes(faces: &FaceIn, q: &mut SegmentQueue) {
-    const OPP3: [[usize; 2]; 3] = [[1, 2], [0, 2], [0, 1]];
-    let n = q.len;
-    for k in 0..n {
-        let (j, v) = (usize::from(q.face[k]), usize::from(q.vertex[k]));
-        let o = OPP3[v];
-        for (s, slot) in [v, o[0], o[1]].into_iter().enumerate() {
-            for axis in 0..3 {
-                q.p[s][axis][k] = faces.p[slot][axis][j];
-            }
-        }
-        q.r[k] = faces.r[v][j];
-    }
-    let end = ((n + 7) & !7).min(3 * CH);
-    for k in 0..end {
-        let pt = |s: usize| Vec3::new(q.p[s][0][k], q.p[s][1][k], q.p[s][2][k]);
-        q.hit[k] = formulas::point_segment_distance_select(pt(0), pt(1), pt(2)) < q.r[k];
+        o.n2[j] = b.n2;
+        o.nn[j] = b.nn;
+        o.lu2[j] = b.lu2;
+        o.lv2[j] = b.lv2;
+        o.lw2[j] = b.lw2;
+        o.rcc[j] = formulas::equal_circumradius(&b);
     }
 }
 
@@ -425,64 +376,6 @@ mod tests {
             }
         }
         assert!(regions.iter().all(|&n| n > 500), "{regions:?}");
-    }
-
-    /// The branch-free segment distance and equal-radii face finish have the bits of the
-    /// branchy ones (zero-length segments included); the face's queued segment tests give its
-    /// poke-through flag.
-    #[test]
-    fn face_selects_are_bitwise_the_branchy_forms() {
-        let mut u = uniform(0x9E37_79B9_7F4A_7C15);
-        let mut v3 = |s: f64| Vec3::new((u() - 0.5) * s, (u() - 0.5) * s, (u() - 0.5) * s);
-        for k in 0..100_000 {
-            let (p, a) = (v3(4.0), v3(3.0));
-            let b = if k % 10 == 0 { a } else { v3(3.0) };
-            let want = formulas::point_segment_distance(p, a, b);
-            let got = formulas::point_segment_distance_select(p, a, b);
-            assert!(same(want, got), "case {k}: {want:e} vs {got:e}");
-        }
-        let (mut fin, mut fout, mut q) = (FaceIn::new(), FaceOut::new(), SegmentQueue::new());
-        let (mut pokes, mut clamps) = (0, 0);
-        for round in 0..400 {
-            let r = 0.6 + v3(1.0).x.abs() * 2.0;
-            let mut tris = [[Vec3::zeros(); 3]; CH];
-            for (j, tri) in tris.iter_mut().enumerate() {
-                let s = if round % 2 == 0 { 2.5 } else { 4.0 };
-                for (v, p) in tri.iter_mut().enumerate() {
-                    *p = v3(s);
-                    for axis in 0..3 {
-                        fin.p[v][axis][j] = p[axis];
-                    }
-                    fin.r[v][j] = r;
-                }
-            }
-            face_lanes(&fin, &mut fout);
-            for j in 0..CH {
-                q.push(j, fout.mask[j]);
-            }
-            segment_lanes(&fin, &mut q);
-            let mut poke = [false; CH];
-            for k in 0..q.len {
-                poke[usize::from(q.face[k])] |= q.hit[k];
-            }
-            q.len = 0;
-            for (j, tri) in tris.iter().enumerate() {
-                let want = formulas::face_hot(*tri, [r; 3]);
-                assert!(same(want.area, fout.area[j]), "{round} {j}");
-                assert!(same(want.void_area, fout.void_area[j]), "{round} {j}");
-                assert!(same(want.throat_radius, fout.throat[j]), "{round} {j}");
-                let got = fout.flags[j]
-                    | if poke[j] {
-                        super::super::FACE_POKE_THROUGH
-                    } else {
-                        0
-                    };
-                assert_eq!(want.flags, got, "round {round}, lane {j}");
-                pokes += u32::from(poke[j]);
-                clamps += u32::from(fout.flags[j] != 0);
-            }
-        }
-        assert!(pokes > 500 && clamps > 500, "{pokes} {clamps}");
     }
 
     /// The queued lane test gives `formulas::poke_exact`'s decision for every candidate.

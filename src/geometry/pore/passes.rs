@@ -1,9 +1,7 @@
 //! The passes of [`PoreNetwork::refresh`](super::PoreNetwork::refresh): edges, faces, cells,
 //! local Delaunay check. `rad(v)` is the radius of grain v.
 
-use super::lanes::{
-    self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SegmentQueue, SphereQueue, CH,
-};
+use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SphereQueue, CH};
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
@@ -26,9 +24,7 @@ pub(super) fn refresh_edges<P: Point3>(
     }
 }
 
-/// Face pass; returns the number of poke-through faces. A chunk's equal-radii faces are
-/// finished in lanes ([`lanes::face_lanes`]) and their poke-through candidates tested together
-/// ([`lanes::segment_lanes`]); a face with unequal radii goes through `formulas::face_hot`.
+/// Face pass; returns the number of poke-through faces.
 #[inline(always)]
 pub(super) fn refresh_faces<P: Point3>(
     t: &Triangulation,
@@ -42,7 +38,6 @@ pub(super) fn refresh_faces<P: Point3>(
     let (throat, flags) = (&mut f.throat_radius[..nf], &mut f.flags[..nf]);
     let gather = |tri: [u32; 3]| tri.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (FaceIn::new(), FaceOut::new());
-    let mut queue = SegmentQueue::new();
     let mut poke = 0;
     let mut base = 0;
     while base < nf {
@@ -53,42 +48,22 @@ pub(super) fn refresh_faces<P: Point3>(
                 lin.p[v][0][j] = q.x;
                 lin.p[v][1][j] = q.y;
                 lin.p[v][2][j] = q.z;
-                lin.r[v][j] = rad(g);
             }
         }
         lanes::face_lanes(&lin, &mut lout);
         for j in 0..m {
             let i = base + j;
-            let r = [lin.r[0][j], lin.r[1][j], lin.r[2][j]];
-            if r[0] == r[1] && r[1] == r[2] {
-                (area[i], void_area[i], throat[i], flags[i]) = (
-                    lout.area[j],
-                    lout.void_area[j],
-                    lout.throat[j],
-                    lout.flags[j],
-                );
-                // A branch, unlike the cell pass: only ≈ 5 % of faces are candidates.
-                if lout.mask[j] != 0 {
-                    queue.push(j, lout.mask[j]);
-                }
+            let tri = faces[i];
+            let r = tri.map(&rad);
+            let h = if r[0] == r[1] && r[1] == r[2] {
+                formulas::face_finish_equal(|| gather(tri), r[0], &lout.base(j), lout.rcc[j])
             } else {
-                let h = formulas::face_hot(gather(faces[i]), r);
-                (area[i], void_area[i], throat[i], flags[i]) =
-                    (h.area, h.void_area, h.throat_radius, h.flags);
-                poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
-            }
+                formulas::face_hot(gather(tri), r)
+            };
+            (area[i], void_area[i], throat[i], flags[i]) =
+                (h.area, h.void_area, h.throat_radius, h.flags);
+            poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
         }
-        // Same decision as `formulas::face_finish`'s exact test: any candidate vertex's circle
-        // crossing its opposite side.
-        lanes::segment_lanes(&lin, &mut queue);
-        for k in 0..queue.len {
-            let i = base + usize::from(queue.face[k]);
-            let was = flags[i];
-            let now = was | if queue.hit[k] { FACE_POKE_THROUGH } else { 0 };
-            flags[i] = now;
-            poke += u32::from(now != was);
-        }
-        queue.len = 0;
         base += m;
     }
     poke
