@@ -13,13 +13,16 @@
 //!   canonical cell numbering follows the ids). 100 000: the packing tiled 5 × 2 × 2, each copy
 //!   shifted by the packing's extent plus one diameter, ids shuffled. Refresh: the network of
 //!   the ε_A = 0 positions refreshed at ε_A = 1 % (grains moved as in the run, topology kept)
-//!   and at ε_A = 0 itself, timed separately.
+//!   and at ε_A = 0 itself, timed separately; it keeps the simulation's ids, which are in
+//!   random spatial order (consecutive ids 21 R apart on average in a 33 R box), as shuffled as
+//!   the lattice case's.
 //! - **Jittered FCC** (figures of sessions 5–7, kept for comparison): equal spheres (R = 1) on
 //!   an FCC lattice dilated to φ = 0.55, each centre jittered uniformly by up to the clearance
 //!   (seeded ChaCha8); refresh at positions moved by ±1e-3.
 //!
 //! One case, run once (for `valgrind --tool=callgrind` instruction counts): pass `build5k`,
-//! `build100k`, `refresh5k` (CD packing: shuffled ids, tiled, refresh at ε_A = 1 %) or
+//! `build100k`, `refresh5k` (CD packing: build with shuffled ids, tiled build, refresh of the
+//! network with simulation ids at ε_A = 1 %) or
 //! `lattice-build5k`, `lattice-build100k`, `lattice-refresh5k`, e.g.
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
 //! `*refresh5k` builds (outside the measurement when callgrind is run with
@@ -270,7 +273,7 @@ fn time_refreshes(what: &str, c: &mut RefreshCase, reps: usize) {
             hi * 1e3
         );
         if !portable {
-            println!("                flags: {:?}", reports[at].unwrap());
+            println!("                report: {:?}", reports[at].unwrap());
         }
     }
 }

@@ -272,7 +272,18 @@ fn cd_packing_digest_is_unchanged() {
     // The case is as hard as described: at ε_A = 1 % cells have inverted and faces have
     // stopped being Delaunay, and poke-through cells are common at both strains.
     net.refresh(&e1, &radius).expect("refresh");
+    portable.refresh_portable(&e1, &radius).expect("refresh");
     let r = net.last_refresh();
+    // Every face's non-Delaunay flag is the exact per-face answer (thousands of these faces
+    // go through the queued exact path here), in both ISA builds.
+    assert_eq!(net.faces().flags, portable.faces().flags);
+    for (f, &fl) in net.faces().flags.iter().enumerate() {
+        assert_eq!(
+            fl & FACE_NON_DELAUNAY != 0,
+            net.topology().face_violates_delaunay(&e1, f as u32),
+            "face {f}"
+        );
+    }
     assert!(
         r.inverted_cells > 1000 && r.non_delaunay_faces > 1000 && r.poke_through_cells > 1000,
         "{r:?}"

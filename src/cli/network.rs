@@ -73,6 +73,8 @@ pub struct SphereFileError {
 pub enum SphereErrorKind {
     #[error("cannot read file: {0}")]
     Io(String),
+    #[error("not UTF-8 text")]
+    NotUtf8,
     #[error("no header line: expected `x,y,z,r` before the data")]
     MissingHeader,
     #[error("header {0:?} must name the four columns x, y, z, r (each once)")]
@@ -119,7 +121,7 @@ pub fn load_spheres_csv(path: &Path) -> Result<Spheres, SphereFileError> {
         SphereFileError {
             path: path.to_path_buf(),
             line: ln as u32,
-            kind: SphereErrorKind::Io("not UTF-8 text".to_string()),
+            kind: SphereErrorKind::NotUtf8,
         }
     })?;
     parse_spheres_csv(&text, path)
@@ -265,9 +267,16 @@ pub struct Timing {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     // A simulation checkpoint is recognised by its magic bytes: its grains are used, and its
     // walls are the exclusion planes unless --wall is given.
-    let head = std::fs::read(&args.spheres)
-        .map(|b| b.starts_with(crate::io::checkpoint::MAGIC))
-        .unwrap_or(false);
+    // Only the first bytes: a sphere file from tomography may be large.
+    let head = {
+        use std::io::Read;
+        let magic = crate::io::checkpoint::MAGIC;
+        let mut buf = vec![0u8; magic.len()];
+        std::fs::File::open(&args.spheres)
+            .and_then(|mut f| f.read_exact(&mut buf))
+            .map(|()| buf == magic)
+            .unwrap_or(false)
+    };
     let (s, mut walls) = if head {
         let ck = crate::io::checkpoint::load(&args.spheres)?;
         let p = ck.world.particles;

@@ -169,9 +169,10 @@ impl RefreshReport {
     /// Whether the topology no longer is a valid Delaunay triangulation of the positions,
     /// anywhere. In a sample between walls this holds from the first steps of a run: the
     /// centres of a wall layer are coplanar to the solver's tolerance, and the flat cells they
-    /// form flip with the smallest motion (measured on the 5 000-grain CD packing of
-    /// `tests/data`: 1 726 inverted cells and 2 860 non-Delaunay faces at ε_A = 0.07 %, none of
-    /// them liquid-eligible until ε_A = 1.5 %). [`PoreNetwork::eligible_defects`] counts only
+    /// form flip with the smallest motion. Measured on the n5000 dry shear
+    /// (`tools/network_strain.rs`): 1 726 inverted cells and 2 860 non-Delaunay faces at
+    /// ε_A = 0.07 %; no liquid-eligible cell inverted below ε_A ≈ 1.2 %, while 71 eligible
+    /// faces are already non-Delaunay at 0.07 %. [`PoreNetwork::eligible_defects`] counts only
     /// the liquid region.
     pub fn needs_retriangulation(&self) -> bool {
         self.inverted_cells > 0 || self.non_delaunay_faces > 0

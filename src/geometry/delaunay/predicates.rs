@@ -20,7 +20,7 @@ const ISPERRBOUND_A: f64 = (16.0 + 224.0 * f64::EPSILON / 2.0) * (f64::EPSILON /
 /// is at most M in magnitude: 4 lifts ≤ 3M² times 3 terms ≤ 2M²·M, i.e. 72 M⁵; 1 % margin for
 /// the rounding of the computed permanent, 1 % more for the squared comparison.
 const INSPHERE_STATIC: f64 = 72.0 * 1.02 * ISPERRBOUND_A;
-/// Its square, for the square-root-free test in [`insphere_filtered`].
+/// Its square, for the square-root-free test of [`insphere_filtered`] and [`insphere_float`].
 const INSPHERE_STATIC_SQ: f64 = INSPHERE_STATIC * INSPHERE_STATIC;
 
 /// `insphere(a, b, c, d, e)` with the sign of `robust::insphere`, cheaper in the common case:

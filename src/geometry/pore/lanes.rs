@@ -1,4 +1,5 @@
-//! Structure-of-arrays chunks for the cell and face passes of the refresh.
+//! Structure-of-arrays chunks for the cell and face passes of the refresh, and queues that run
+//! a chunk's exact tests (poke-through distance, insphere float stage) together.
 //!
 //! Why: the arithmetic, ≈ 250 scalar floating-point operations and one `atan2` per cell, was the
 //! largest part of the cell pass. Gathering a chunk of cells into lane arrays first lets the
@@ -15,8 +16,11 @@ use super::formulas;
 use crate::geometry::delaunay::predicates;
 use crate::math::{fdlibm_atan2, Vec3};
 
-/// Cells per chunk: the lane arrays (≈ 9 kB) stay in L1.
+/// Cells per chunk: the cell lane arrays (≈ 9 kB) stay in L1 (the poke queue adds ≈ 14 kB,
+/// the sphere queue ≈ 4 kB).
 pub(super) const CH: usize = 32;
+// Queue entries hold a chunk lane as u8.
+const _: () = assert!(CH <= 256);
 
 /// Gathered inputs of a chunk, one lane per cell.
 pub(super) struct CellIn {
