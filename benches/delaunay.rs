@@ -20,6 +20,12 @@
 //!   an FCC lattice dilated to φ = 0.55, each centre jittered uniformly by up to the clearance
 //!   (seeded ChaCha8); refresh at positions moved by ±1e-3.
 //!
+//! Builds are timed after one untimed build of the same input, the 5 000-point cases before
+//! the 100 000-point ones (see `time_builds`: the allocator's state changes the count of fresh
+//! pages a build touches). To time them in a heap that glibc does not trim, run the binary with
+//! `MALLOC_TRIM_THRESHOLD_=4000000000 MALLOC_MMAP_THRESHOLD_=4000000000
+//! MALLOC_TOP_PAD_=64000000`.
+//!
 //! One case, run once (for `valgrind --tool=callgrind` instruction counts): pass `build5k`,
 //! `build100k`, `refresh5k` (CD packing: build with shuffled ids, tiled build, refresh of the
 //! network with simulation ids at ε_A = 1 %) or
@@ -212,7 +218,12 @@ fn single(case: &str) {
     }
 }
 
+/// Times `reps` builds after one untimed build: glibc's allocator adapts its mmap and trim
+/// thresholds to the first large blocks freed, so the first build of a size pays more fresh
+/// pages than the rest (≈ 1 µs each here), and without the warm-up the first case measured
+/// would pay for it and the later ones not.
 fn time_builds(what: &str, pts: &[[f64; 3]], reps: usize) {
+    std::hint::black_box(Triangulation::build(pts).expect("packing triangulates"));
     let mut times = Vec::new();
     let mut cells = 0;
     for _ in 0..reps {
@@ -284,13 +295,9 @@ fn main() {
         single(&case);
         return;
     }
+    // The 5 000-point cases first, so that none runs in the heap a 100 000-point build leaves.
     time_builds("CD packing, simulation ids", &cd_packing(5_000, false), 30);
     time_builds("CD packing, shuffled ids", &cd_packing(5_000, true), 30);
-    time_builds(
-        "CD packing tiled, shuffled ids",
-        &cd_packing(100_000, true),
-        5,
-    );
     time_builds(
         "jittered FCC, shuffled ids",
         &lattice(5_000, 0.55, 42, true),
@@ -300,6 +307,11 @@ fn main() {
         "jittered FCC, lattice ids",
         &lattice(5_000, 0.55, 42, false),
         30,
+    );
+    time_builds(
+        "CD packing tiled, shuffled ids",
+        &cd_packing(100_000, true),
+        5,
     );
     time_builds(
         "jittered FCC, shuffled ids",
