@@ -270,21 +270,21 @@ pub(crate) fn inverted_flag(v6: f64, lmax: f64, p: impl FnOnce() -> [Vec3; 4]) -
 /// `CELL_OVERLAP` when two grains overlap by more than the tolerance.
 #[inline(always)]
 pub(crate) fn overlap_flag(l: [f64; 6], r: [f64; 4], equal: bool) -> u8 {
-    let mut flags = 0;
-    if equal {
-        // Every pair has the same threshold, computed by the same expression.
+    // Without branches: in a real packing most cells hold a contact pair (CD contacts
+    // interpenetrate slightly), so a test per pair that stops at the first hit mispredicts.
+    let hit = if equal {
+        // Every pair has the same threshold, computed by the same expression. `min` skips
+        // NaN, as `x < touch` is false for it; an all-NaN cell gives ∞, not an overlap.
         let touch = (r[0] + r[0]) * (1.0 - OVERLAP_TOLERANCE);
-        if l.iter().any(|&x| x < touch) {
-            flags |= CELL_OVERLAP;
-        }
+        l.iter().fold(f64::INFINITY, |m, &x| m.min(x)) < touch
     } else {
+        let mut hit = false;
         for (k, pair) in crate::geometry::delaunay::LOCAL_EDGES.iter().enumerate() {
-            if l[k] < (r[pair[0]] + r[pair[1]]) * (1.0 - OVERLAP_TOLERANCE) {
-                flags |= CELL_OVERLAP;
-            }
+            hit |= l[k] < (r[pair[0]] + r[pair[1]]) * (1.0 - OVERLAP_TOLERANCE);
         }
-    }
-    flags
+        hit
+    };
+    u8::from(hit) * CELL_OVERLAP
 }
 
 /// Σ_v Ω_v R_v³/3 from the edge lengths `l`, N = |6V| and the longest edge.
