@@ -697,3 +697,38 @@ pub fn face_detail(p: [Vec3; 3], r: [f64; 3]) -> FaceDetail {
         flags: hot.flags,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The branch-free overlap flag: a pair closer than the radius sum (beyond the tolerance)
+    /// flags the cell, touching within the tolerance does not, NaN lengths never flag.
+    #[test]
+    fn overlap_flag_cases() {
+        let far = [3.0; 6];
+        let r = [1.0; 4];
+        assert_eq!(overlap_flag(far, r, true), 0);
+        for k in 0..6 {
+            let mut l = far;
+            l[k] = 2.0 * (1.0 - 2.0 * OVERLAP_TOLERANCE);
+            assert_eq!(overlap_flag(l, r, true), CELL_OVERLAP, "edge {k}");
+            assert_eq!(
+                overlap_flag(l, r, false),
+                CELL_OVERLAP,
+                "edge {k}, general path"
+            );
+            l[k] = 2.0 * (1.0 - 0.5 * OVERLAP_TOLERANCE);
+            assert_eq!(overlap_flag(l, r, true), 0, "touching, edge {k}");
+            l[k] = f64::NAN;
+            assert_eq!(overlap_flag(l, r, true), 0, "NaN, edge {k}");
+            assert_eq!(overlap_flag(l, r, false), 0, "NaN, edge {k}, general path");
+        }
+        assert_eq!(overlap_flag([f64::NAN; 6], r, true), 0);
+        // Unequal radii: edge 0 joins slots 0 and 1 (LOCAL_EDGES), radius sum 1.5.
+        let mut l = far;
+        l[0] = 1.4;
+        assert_eq!(overlap_flag(l, [1.0, 0.5, 1.0, 1.0], false), CELL_OVERLAP);
+        assert_eq!(overlap_flag(l, [0.7, 0.5, 1.0, 1.0], false), 0);
+    }
+}
