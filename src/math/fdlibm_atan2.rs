@@ -122,20 +122,10 @@ mod tests {
         );
     }
 
-    /// xorshift64 uniform numbers in [0, 1).
-    fn uniform(mut s: u64) -> impl FnMut() -> f64 {
-        move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
     /// Random magnitudes over 2⁻⁷⁰…2⁷⁰ in ratio and ±10³⁰⁰ in scale, all four quadrants.
     #[test]
     fn equals_libm_bitwise_on_random_inputs() {
-        let mut u = uniform(0x9E37_79B9_7F4A_7C15);
+        let mut u = crate::math::test_uniform(0x9E37_79B9_7F4A_7C15);
         let mut lanes = 0;
         for _ in 0..2_000_000 {
             let scale = libm::exp2(600.0 * u() - 300.0);

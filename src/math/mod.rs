@@ -9,6 +9,18 @@ pub mod fdlibm_atan2;
 
 pub type Vec3 = nalgebra::Vector3<f64>;
 
+/// xorshift64 uniform numbers in [0, 1), for unit tests that need many cheap, seeded inputs
+/// (the simulation's own streams are ChaCha, `world::rng`).
+#[cfg(test)]
+pub(crate) fn test_uniform(mut x: u64) -> impl FnMut() -> f64 {
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// `x + 0.0` maps `-0.0` to `+0.0` and leaves every other value unchanged, so the saved state
 /// never holds a negative zero and byte digests compare values, not signs of zero.
 #[inline(always)]

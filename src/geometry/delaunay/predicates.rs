@@ -140,16 +140,6 @@ pub fn orient3d_inline(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f6
 mod tests {
     use super::*;
 
-    /// xorshift64 uniform numbers in [0, 1).
-    fn uniform(mut x: u64) -> impl FnMut() -> f64 {
-        move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
     /// Five random points on the sphere of radius `scale` (cospherical up to rounding).
     fn on_sphere(next: &mut impl FnMut() -> f64, scale: f64) -> [[f64; 3]; 5] {
         let mut pts = [[0.0f64; 3]; 5];
@@ -183,7 +173,7 @@ mod tests {
     /// cospherical configurations, at several scales.
     #[test]
     fn filtered_insphere_has_the_exact_sign() {
-        let mut next = uniform(0x9E37_79B9_7F4A_7C15);
+        let mut next = crate::math::test_uniform(0x9E37_79B9_7F4A_7C15);
         let mut tested = 0;
         for scale in [1e-30, 1e-3, 1.0, 1e4, 1e40] {
             for k in 0..4000 {
@@ -214,7 +204,7 @@ mod tests {
     /// both ends of that range (coordinates around 1e±25) the sign must still be exact.
     #[test]
     fn filtered_insphere_is_exact_near_the_range_limits() {
-        let mut next = uniform(0x2545_F491_4F6C_DD1D);
+        let mut next = crate::math::test_uniform(0x2545_F491_4F6C_DD1D);
         for scale in [3e-26, 1e-25, 1e-24, 1e24, 1e25, 3e25] {
             for k in 0..2000 {
                 let mut pts = on_sphere(&mut next, scale);

@@ -312,16 +312,6 @@ pub(super) fn sphere_lanes(q: &mut SphereQueue) {
 mod tests {
     use super::*;
 
-    /// xorshift64 uniform numbers in [0, 1).
-    fn uniform(mut x: u64) -> impl FnMut() -> f64 {
-        move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
     fn same(x: f64, y: f64) -> bool {
         x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan())
     }
@@ -330,7 +320,7 @@ mod tests {
     /// general triangles and on degenerate ones (collinear, repeated vertices, p in the plane).
     #[test]
     fn select_distance_is_bitwise_ericson() {
-        let mut u = uniform(0x853C_49E6_748F_EA9B);
+        let mut u = crate::math::test_uniform(0x853C_49E6_748F_EA9B);
         let mut v3 = |s: f64| Vec3::new((u() - 0.3) * s, (u() - 0.3) * s, (u() - 0.5) * s);
         // Regions hit on the unit right triangle, told apart by the closest point.
         let mut regions = [0u32; 7];
@@ -385,7 +375,7 @@ mod tests {
     /// The queued lane test gives `formulas::poke_exact`'s decision for every candidate.
     #[test]
     fn poke_lanes_match_poke_exact() {
-        let mut u = uniform(0x2545_F491_4F6C_DD1D);
+        let mut u = crate::math::test_uniform(0x2545_F491_4F6C_DD1D);
         let mut cells = CellIn::new();
         let mut q = PokeQueue::new();
         let mut hits = 0;
