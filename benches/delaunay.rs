@@ -16,6 +16,10 @@
 //!   and at ε_A = 0 itself, timed separately; it keeps the simulation's ids, which are in
 //!   random spatial order (consecutive ids 21 R apart on average in a 33 R box), as shuffled as
 //!   the lattice case's.
+//! - **Liquid region** (`time_region`): one step's network work in a wet run between walls,
+//!   `update_eligibility` for six walls one radius beyond the extreme centres, then
+//!   `refresh_region`, at ε_A = 1 % on the network of ε_A = 0; with the walls unchanged, with
+//!   a few grains changing eligibility, and against the full refresh, interleaved.
 //! - **Jittered FCC** (figures of sessions 5–7, kept for comparison): equal spheres (R = 1) on
 //!   an FCC lattice dilated to φ = 0.55, each centre jittered uniformly by up to the clearance
 //!   (seeded ChaCha8); refresh at positions moved by ±1e-3.
@@ -33,7 +37,9 @@
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
 //! `*refresh5k` builds (outside the measurement when callgrind is run with
 //! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
-//! `refresh5k-perf` refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately) and
+//! `region5k` builds the CD network and runs one region step at ε_A = 1 % (with
+//! `--toggle-collect=*refresh_avx2*` callgrind counts the build's full refresh and the region
+//! refresh). `region5k-perf` runs 2 000 region steps. `refresh5k-perf` refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately) and
 //! `build5k-perf` builds it (shuffled ids) 300 times, for `perf record`.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -41,7 +47,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
 use wetgran::geometry::delaunay::Triangulation;
-use wetgran::geometry::pore::PoreNetwork;
+use wetgran::geometry::pore::{PoreNetwork, WallExclusion, WallPlane};
 
 fn unif(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
@@ -181,6 +187,33 @@ fn lattice_refresh() -> RefreshCase {
     }
 }
 
+/// Six wall planes against the outer grains of `pts` (R = 1), as in the CD compaction that
+/// made the packing: each one radius beyond the extreme centres.
+fn walls_around(pts: &[[f64; 3]]) -> Vec<WallPlane> {
+    (0..3)
+        .flat_map(|k| {
+            let lo = pts.iter().map(|p| p[k]).fold(f64::MAX, f64::min) - 1.0;
+            let hi = pts.iter().map(|p| p[k]).fold(f64::MIN, f64::max) + 1.0;
+            let mut n = [0.0; 3];
+            n[k] = 1.0;
+            [
+                WallPlane::new(n, lo).expect("unit normal"),
+                WallPlane::new(n.map(|x| -x), -hi).expect("unit normal"),
+            ]
+        })
+        .collect()
+}
+
+/// One step's network work in a wet run between walls: the eligibility for the walls at these
+/// positions, then the liquid-region refresh.
+fn region_step(c: &mut RefreshCase, p: &[[f64; 3]], walls: &[WallPlane]) -> usize {
+    c.net
+        .update_eligibility(p, walls, WallExclusion::for_radius(1.0))
+        .expect("valid planes");
+    let r = c.net.refresh_region(p, &c.radius).expect("valid input");
+    std::hint::black_box(r).inverted_cells as usize
+}
+
 /// A single case, run once (see the module docs).
 fn single(case: &str) {
     let build = |pts: Vec<[f64; 3]>| {
@@ -195,6 +228,13 @@ fn single(case: &str) {
         "build5k" => build(cd_packing(5_000, true)),
         "build100k" => build(cd_packing(100_000, true)),
         "refresh5k" => refresh(cd_refresh()),
+        "region5k" => {
+            let mut c = cd_refresh();
+            let w = walls_around(&c.moved);
+            let moved = c.moved.clone();
+            region_step(&mut c, &moved, &w);
+            println!("{case}: {:?}", c.net.last_refresh());
+        }
         "build5k-perf" => {
             let pts = cd_packing(5_000, true);
             for _ in 0..300 {
@@ -211,8 +251,18 @@ fn single(case: &str) {
         "lattice-build5k" => build(lattice(5_000, 0.55, 42, true)),
         "lattice-build100k" => build(lattice(100_000, 0.55, 42, true)),
         "lattice-refresh5k" => refresh(lattice_refresh()),
+        "region5k-perf" => {
+            let mut c = cd_refresh();
+            let (moved, built) = (c.moved.clone(), c.built.clone());
+            let w = [walls_around(&moved), walls_around(&built)];
+            for k in 0..2000 {
+                let p = if k % 2 == 0 { &moved } else { &built };
+                region_step(&mut c, p, &w[k % 2]);
+            }
+        }
         _ => panic!(
-            "unknown case {case:?}: build5k, build100k, refresh5k, build5k-perf, refresh5k-perf, \
+            "unknown case {case:?}: build5k, build100k, refresh5k, region5k, build5k-perf, \
+             refresh5k-perf, region5k-perf, \
              lattice-build5k, lattice-build100k, lattice-refresh5k"
         ),
     }
@@ -289,6 +339,81 @@ fn time_refreshes(what: &str, c: &mut RefreshCase, reps: usize) {
     }
 }
 
+/// The per-step network work of a wet run between walls ([`region_step`]) against the full
+/// refresh, interleaved, all at the ε_A = 1 % positions: with the walls unchanged (the usual
+/// step: no grain crosses the exclusion distance), with the top wall moved by ±0.05 R (about
+/// 75 steps of the shear's wall motion, so a few grains change eligibility each time) and
+/// with the walls of the ε_A = 0 packing and back (most wall-layer grains change: the
+/// eligibility is recomputed from scratch).
+fn time_region(c: &mut RefreshCase, reps: usize) {
+    let moved = c.moved.clone();
+    let wm = walls_around(&moved);
+    let mut shifted = wm.clone();
+    // Plane 5 is the top wall, −z = −hi: lower it by 0.05.
+    shifted[5].offset += 0.05;
+    let wb = walls_around(&c.built);
+    let elig = |c: &RefreshCase| c.net.vertex_eligible().to_vec();
+    region_step(c, &moved, &wm);
+    let before = elig(c);
+    region_step(c, &moved, &shifted);
+    let few = before
+        .iter()
+        .zip(elig(c))
+        .filter(|(a, b)| **a != *b)
+        .count();
+    region_step(c, &moved, &wb);
+    let many = before
+        .iter()
+        .zip(elig(c))
+        .filter(|(a, b)| **a != *b)
+        .count();
+    let mut times: [Vec<f64>; 4] = Default::default();
+    region_step(c, &moved, &wm);
+    let mut timed = |k: usize, c: &mut RefreshCase, w: Option<&[WallPlane]>| {
+        let t0 = Instant::now();
+        match w {
+            Some(w) => {
+                region_step(c, &moved, w);
+            }
+            None => {
+                std::hint::black_box(c.net.refresh(&moved, &c.radius).expect("valid input"));
+            }
+        }
+        times[k].push(t0.elapsed().as_secs_f64());
+    };
+    for _ in 0..reps {
+        timed(0, c, Some(&wm));
+        timed(1, c, Some(&shifted));
+        timed(1, c, Some(&wm));
+        region_step(c, &moved, &wb);
+        timed(2, c, Some(&wm));
+        timed(3, c, None);
+    }
+    region_step(c, &moved, &wm);
+    let rep = c.net.last_refresh();
+    let d = c.net.eligible_defects();
+    let size = c.net.region_size();
+    let n_el = c.net.cells().eligible.iter().filter(|&&e| e).count();
+    let labels = [
+        "region step, walls unchanged".to_string(),
+        format!("region step, {few} grains change"),
+        format!("region step, {many} grains change"),
+        "full refresh".to_string(),
+    ];
+    for (k, what) in labels.iter().enumerate() {
+        let (lo, med, hi) = stats(std::mem::take(&mut times[k]));
+        println!(
+            "pore refresh    n={:>6} CD, ε_A 1 %, walls   {what:<34} min {:.3} ms  median {:.3} ms  max {:.3} ms",
+            moved.len(),
+            lo * 1e3,
+            med * 1e3,
+            hi * 1e3
+        );
+    }
+    println!("                region {size:?}, eligible cells {n_el}");
+    println!("                region report: {rep:?}; eligible defects {d:?}");
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; any other argument names a single case.
     if let Some(case) = std::env::args().skip(1).find(|a| !a.starts_with('-')) {
@@ -319,5 +444,6 @@ fn main() {
         5,
     );
     time_refreshes("CD, ε_A 0 -> 1 %", &mut cd_refresh(), 100);
+    time_region(&mut cd_refresh(), 100);
     time_refreshes("jittered FCC ±1e-3", &mut lattice_refresh(), 100);
 }

@@ -21,9 +21,12 @@
 pub mod formulas;
 mod lanes;
 mod passes;
+mod region;
 
 use crate::geometry::delaunay::{Triangulation, NONE};
 use crate::math::Vec3;
+use passes::{Every, Ids};
+use region::{Marked, Region};
 use serde::{Deserialize, Serialize};
 
 pub use formulas::{
@@ -194,8 +197,20 @@ impl EligibleDefects {
     }
 }
 
-/// Topology plus per-element geometry; part of the saved world state.
+/// Element counts of the liquid region that [`PoreNetwork::refresh_region`] recomputes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RegionSize {
+    pub cells: u32,
+    pub faces: u32,
+    pub edges: u32,
+    /// Faces given the local Delaunay test (both cells in the region).
+    pub delaunay_faces: u32,
+}
+
+/// Topology plus per-element geometry; part of the saved world state (all but the derived
+/// [`Region`] lists, which deserialization rebuilds).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "SavedNetwork")]
 pub struct PoreNetwork {
     topo: Triangulation,
     /// Far vertex of each face seen from `face_cells[f][0]` (the vertex of `face_cells[f][1]` not
@@ -206,6 +221,38 @@ pub struct PoreNetwork {
     edges: EdgeArrays,
     vertex_eligible: Vec<bool>,
     last: RefreshReport,
+    /// Derived from `topo` and `vertex_eligible` (kept in step by `update_eligibility`).
+    #[serde(skip_serializing)]
+    region: Region,
+}
+
+/// The saved fields of a [`PoreNetwork`], in its serialization order.
+#[derive(Deserialize)]
+struct SavedNetwork {
+    topo: Triangulation,
+    face_far: Vec<u32>,
+    cells: CellArrays,
+    faces: FaceArrays,
+    edges: EdgeArrays,
+    vertex_eligible: Vec<bool>,
+    last: RefreshReport,
+}
+
+impl From<SavedNetwork> for PoreNetwork {
+    fn from(s: SavedNetwork) -> Self {
+        let mut region = Region::default();
+        region.rebuild(&s.topo, &s.vertex_eligible);
+        PoreNetwork {
+            topo: s.topo,
+            face_far: s.face_far,
+            cells: s.cells,
+            faces: s.faces,
+            edges: s.edges,
+            vertex_eligible: s.vertex_eligible,
+            last: s.last,
+            region,
+        }
+    }
 }
 
 impl PoreNetwork {
@@ -279,7 +326,9 @@ impl PoreNetwork {
             vertex_eligible: vec![true; nv as usize],
             topo,
             last: RefreshReport::default(),
+            region: Region::default(),
         };
+        net.region.rebuild(&net.topo, &net.vertex_eligible);
         net.refresh(pos, radius)?;
         Ok(net)
     }
@@ -325,7 +374,30 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, simd_refresh_available())
+        self.refresh_with(pos, radius, simd_refresh_available(), false)
+    }
+
+    /// Recomputes the geometry of the liquid region only: the cells with at least three
+    /// liquid-eligible vertices (as of the last [`PoreNetwork::update_eligibility`]), their
+    /// faces and edges, and the eligible edges, which is everything the liquid model reads;
+    /// then the local Delaunay test of the faces between two such cells.
+    ///
+    /// Every recomputed value has the bits [`PoreNetwork::refresh`] gives it, except the
+    /// `FACE_NON_DELAUNAY` bit of a face between a region cell and a cell outside (never an
+    /// eligible face), which is left clear. The other elements keep the values of their last
+    /// refresh. The report counts the region's elements, and [`PoreNetwork::eligible_defects`]
+    /// is the same as after a full refresh.
+    ///
+    /// This is the per-step refresh of a sample between walls. The wall layers, which the
+    /// liquid never reaches, hold the flat and poke-through cells that make a full refresh
+    /// costly (on the CD packing of `tests/data`: all 3 129 poke-through cells). Before any
+    /// wall is set every element is eligible, and this is the full refresh. Allocation-free.
+    pub fn refresh_region<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+    ) -> Result<RefreshReport, PoreError> {
+        self.refresh_with(pos, radius, simd_refresh_available(), true)
     }
 
     /// [`PoreNetwork::refresh`] in the baseline instruction-set build whatever the CPU: the same
@@ -336,7 +408,17 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, false)
+        self.refresh_with(pos, radius, false, false)
+    }
+
+    /// [`PoreNetwork::refresh_region`] in the baseline instruction-set build.
+    #[doc(hidden)]
+    pub fn refresh_region_portable<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+    ) -> Result<RefreshReport, PoreError> {
+        self.refresh_with(pos, radius, false, true)
     }
 
     fn refresh_with<P: Point3>(
@@ -344,15 +426,16 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
         avx2: bool,
+        region: bool,
     ) -> Result<RefreshReport, PoreError> {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
         let rep = if avx2 {
             // SAFETY: `avx2` is true only when the CPU has AVX2 (`simd_refresh_available`).
-            unsafe { self.refresh_avx2(pos, radius) }
+            unsafe { self.refresh_avx2(pos, radius, region) }
         } else {
-            self.refresh_baseline(pos, radius)
+            self.refresh_baseline(pos, radius, region)
         };
         self.last = rep;
         Ok(rep)
@@ -360,8 +443,13 @@ impl PoreNetwork {
 
     /// The refresh compiled for the baseline instruction set (SSE2 on x86-64: two lanes).
     #[inline(never)]
-    fn refresh_baseline<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
-        self.refresh_radii(pos, radius)
+    fn refresh_baseline<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        region: bool,
+    ) -> RefreshReport {
+        self.refresh_radii(pos, radius, region)
     }
 
     /// The refresh compiled with AVX2: the lane loops of the cell and face passes run four
@@ -371,22 +459,68 @@ impl PoreNetwork {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     #[inline(never)]
-    fn refresh_avx2<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
-        self.refresh_radii(pos, radius)
+    fn refresh_avx2<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        region: bool,
+    ) -> RefreshReport {
+        self.refresh_radii(pos, radius, region)
     }
 
     #[cfg(not(target_arch = "x86_64"))]
-    unsafe fn refresh_avx2<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
-        self.refresh_radii(pos, radius)
+    unsafe fn refresh_avx2<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        region: bool,
+    ) -> RefreshReport {
+        self.refresh_radii(pos, radius, region)
     }
 
     /// One radius for every grain (the common monodisperse case): the passes read it as a
     /// constant instead of gathering it per vertex. Same values, so the same bits.
     #[inline(always)]
-    fn refresh_radii<P: Point3>(&mut self, pos: &[P], radius: &[f64]) -> RefreshReport {
+    fn refresh_radii<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        region: bool,
+    ) -> RefreshReport {
         match radius.first() {
-            Some(&r0) if radius.iter().all(|&r| r == r0) => self.refresh_passes(pos, move |_| r0),
-            _ => self.refresh_passes(pos, |v| radius[v as usize]),
+            Some(&r0) if radius.iter().all(|&r| r == r0) => {
+                self.refresh_scope(pos, move |_| r0, region)
+            }
+            _ => self.refresh_scope(pos, |v| radius[v as usize], region),
+        }
+    }
+
+    /// The whole network or the liquid region.
+    #[inline(always)]
+    fn refresh_scope<P: Point3>(
+        &mut self,
+        pos: &[P],
+        rad: impl Fn(u32) -> f64 + Copy,
+        region: bool,
+    ) -> RefreshReport {
+        let t = &self.topo;
+        let (nc, nf, ne) = (t.num_cells(), t.num_faces(), t.num_edges());
+        if region {
+            let r = std::mem::take(&mut self.region);
+            let rep = self.refresh_passes(
+                pos,
+                rad,
+                [
+                    Marked(&r.cells),
+                    Marked(&r.faces),
+                    Marked(&r.edges),
+                    Marked(&r.delaunay),
+                ],
+            );
+            self.region = r;
+            rep
+        } else {
+            self.refresh_passes(pos, rad, [Every(nc), Every(nf), Every(ne), Every(nf)])
         }
     }
 
@@ -396,15 +530,16 @@ impl PoreNetwork {
     /// no bounds checks; they are inlined into the two instruction-set builds above, so a
     /// profile attributes their cost to `refresh_avx2` / `refresh_baseline`.
     #[inline(always)]
-    fn refresh_passes<P: Point3>(
+    fn refresh_passes<P: Point3, I: Ids>(
         &mut self,
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
+        [cells, faces, edges, delaunay]: [I; 4],
     ) -> RefreshReport {
         let t = &self.topo;
-        passes::refresh_edges(t, pos, rad, &mut self.edges);
+        passes::refresh_edges(t, pos, rad, &mut self.edges, edges);
         let mut rep = RefreshReport {
-            poke_through_faces: passes::refresh_faces(t, pos, rad, &mut self.faces),
+            poke_through_faces: passes::refresh_faces(t, pos, rad, &mut self.faces, faces),
             ..RefreshReport::default()
         };
         passes::refresh_cells(
@@ -415,15 +550,24 @@ impl PoreNetwork {
             &self.faces,
             &mut self.cells,
             &mut rep,
+            cells,
         );
-        rep.non_delaunay_faces =
-            passes::count_non_delaunay(t, &self.face_far, pos, &self.cells, &mut self.faces.flags);
+        rep.non_delaunay_faces = passes::count_non_delaunay(
+            t,
+            &self.face_far,
+            pos,
+            &self.cells,
+            &mut self.faces.flags,
+            delaunay,
+        );
         rep
     }
 
     /// Recomputes liquid eligibility for the wall planes: a vertex is eligible when its centre
     /// is at least `excl.distance` from every plane; an element when all its vertices are.
-    /// Allocation-free.
+    /// Also the liquid region of [`PoreNetwork::refresh_region`]. Allocation-free after the
+    /// first call; where no vertex changes, only the vertex test runs, and where a few do, only
+    /// the elements around them are updated.
     pub fn update_eligibility<P: Point3>(
         &mut self,
         pos: &[P],
@@ -440,21 +584,63 @@ impl PoreNetwork {
                 });
             }
         }
+        let mut changed = std::mem::take(&mut self.region.changed);
+        // Room for every vertex: one allocation per network, then none.
+        changed.reserve(self.vertex_eligible.len());
         for (v, el) in self.vertex_eligible.iter_mut().enumerate() {
             let x = pos[v].vec3();
-            *el = planes.iter().all(|pl| pl.distance(x) >= excl.distance);
+            let now = planes.iter().all(|pl| pl.distance(x) >= excl.distance);
+            if now != *el {
+                changed.push(v as u32);
+            }
+            *el = now;
         }
-        let ve = &self.vertex_eligible;
-        for (ci, w) in self.topo.cells.iter().enumerate() {
-            self.cells.eligible[ci] = w.iter().all(|&v| ve[v as usize]);
+        // Element eligibility and the region are functions of the vertex eligibility. In most
+        // steps of a run no grain crosses the exclusion distance and nothing else is redone;
+        // when a few do, only the elements around them (every element holding a vertex is an
+        // element of one of its cells); when many do (the first walls), everything.
+        let (t, ve) = (&self.topo, &self.vertex_eligible);
+        let all = |w: &[u32]| w.iter().all(|&v| ve[v as usize]);
+        if changed.len() * 16 > ve.len() {
+            for (el, w) in self.cells.eligible.iter_mut().zip(&t.cells) {
+                *el = all(w);
+            }
+            for (el, tri) in self.faces.eligible.iter_mut().zip(&t.faces) {
+                *el = all(tri);
+            }
+            for (el, pair) in self.edges.eligible.iter_mut().zip(&t.edges) {
+                *el = all(pair);
+            }
+            self.region.rebuild(t, ve);
+        } else if !changed.is_empty() {
+            for &v in &changed {
+                for &c in t.vertex_cells(v) {
+                    let c = c as usize;
+                    self.cells.eligible[c] = all(&t.cells[c]);
+                    for &f in &t.cell_faces[c] {
+                        self.faces.eligible[f as usize] = all(&t.faces[f as usize]);
+                    }
+                    for &e in &t.cell_edges[c] {
+                        self.edges.eligible[e as usize] = all(&t.edges[e as usize]);
+                    }
+                }
+            }
+            self.region.update(t, ve, &changed);
         }
-        for (fi, tri) in self.topo.faces.iter().enumerate() {
-            self.faces.eligible[fi] = tri.iter().all(|&v| ve[v as usize]);
-        }
-        for (ei, pair) in self.topo.edges.iter().enumerate() {
-            self.edges.eligible[ei] = pair.iter().all(|&v| ve[v as usize]);
-        }
+        changed.clear();
+        self.region.changed = changed;
         Ok(())
+    }
+
+    /// Size of the liquid region (as of the last [`PoreNetwork::update_eligibility`]).
+    pub fn region_size(&self) -> RegionSize {
+        let r = &self.region;
+        RegionSize {
+            cells: Region::count(&r.cells),
+            faces: Region::count(&r.faces),
+            edges: Region::count(&r.edges),
+            delaunay_faces: Region::count(&r.delaunay),
+        }
     }
 
     /// Inverted cells and non-Delaunay faces of the last refresh among the liquid-eligible

@@ -1,5 +1,7 @@
 //! The passes of [`PoreNetwork::refresh`](super::PoreNetwork::refresh): edges, faces, cells,
-//! local Delaunay check. `rad(v)` is the radius of grain v.
+//! local Delaunay check. `rad(v)` is the radius of grain v. Each pass visits either every
+//! element ([`Every`], the full refresh) or the members of a bit set (the liquid region,
+//! [`super::region`]); an element's values do not depend on which others are visited.
 
 use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SphereQueue, CH};
 use super::{
@@ -9,28 +11,84 @@ use super::{
 use crate::geometry::delaunay::{predicates, Triangulation, NONE};
 use crate::math::{fdlibm_atan2, Vec3};
 
+/// The elements a pass visits, in increasing id order. The chunked passes take them `CH` at a
+/// time: [`Ids::next_chunk`] says how many and [`Ids::id`] which (for [`Every`], `base + j`
+/// with no index array, so the full refresh compiles as it did before the region existed).
+pub(super) trait Ids: Copy {
+    type Iter: Iterator<Item = usize>;
+    fn iter(self) -> Self::Iter;
+
+    /// Takes the next (up to) `CH` ids of `it`: returns `(base, m)` and fills what
+    /// [`Ids::id`] reads.
+    #[inline(always)]
+    fn next_chunk(it: &mut Self::Iter, idx: &mut [usize; CH]) -> (usize, usize) {
+        let mut m = 0;
+        while m < CH {
+            let Some(i) = it.next() else { break };
+            idx[m] = i;
+            m += 1;
+        }
+        (0, m)
+    }
+
+    /// Id `j` of the chunk taken last.
+    #[inline(always)]
+    fn id(idx: &[usize; CH], _base: usize, j: usize) -> usize {
+        idx[j]
+    }
+}
+
+/// Every element `0..n`.
+#[derive(Clone, Copy)]
+pub(super) struct Every(pub usize);
+
+impl Ids for Every {
+    type Iter = std::ops::Range<usize>;
+    #[inline(always)]
+    fn iter(self) -> Self::Iter {
+        0..self.0
+    }
+
+    #[inline(always)]
+    fn next_chunk(it: &mut Self::Iter, _idx: &mut [usize; CH]) -> (usize, usize) {
+        let base = it.start;
+        let m = (it.end - base).min(CH);
+        it.start += m;
+        (base, m)
+    }
+
+    #[inline(always)]
+    fn id(_idx: &[usize; CH], base: usize, j: usize) -> usize {
+        base + j
+    }
+}
+
 #[inline(always)]
 pub(super) fn refresh_edges<P: Point3>(
     t: &Triangulation,
     pos: &[P],
     rad: impl Fn(u32) -> f64,
     e: &mut EdgeArrays,
+    ids: impl Ids,
 ) {
-    let out = e.length.iter_mut().zip(e.gap.iter_mut());
-    for (&[a, b], (len, gap)) in t.edges.iter().zip(out) {
+    let ne = t.edges.len();
+    let (edges, length, gap) = (&t.edges[..ne], &mut e.length[..ne], &mut e.gap[..ne]);
+    for i in ids.iter() {
+        let [a, b] = edges[i];
         let d = (pos[b as usize].vec3() - pos[a as usize].vec3()).norm();
-        *len = d;
-        *gap = d - rad(a) - rad(b);
+        length[i] = d;
+        gap[i] = d - rad(a) - rad(b);
     }
 }
 
 /// Face pass; returns the number of poke-through faces.
 #[inline(always)]
-pub(super) fn refresh_faces<P: Point3>(
+pub(super) fn refresh_faces<P: Point3, I: Ids>(
     t: &Triangulation,
     pos: &[P],
     rad: impl Fn(u32) -> f64,
     f: &mut FaceArrays,
+    ids: I,
 ) -> u32 {
     let nf = t.faces.len();
     let faces = &t.faces[..nf];
@@ -39,11 +97,14 @@ pub(super) fn refresh_faces<P: Point3>(
     let gather = |tri: [u32; 3]| tri.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (FaceIn::new(), FaceOut::new());
     let mut poke = 0;
-    let mut base = 0;
-    while base < nf {
-        let m = (nf - base).min(CH);
+    let (mut it, mut idx) = (ids.iter(), [0usize; CH]);
+    loop {
+        let (base, m) = I::next_chunk(&mut it, &mut idx);
+        if m == 0 {
+            break;
+        }
         for j in 0..m {
-            for (v, &g) in faces[base + j].iter().enumerate() {
+            for (v, &g) in faces[I::id(&idx, base, j)].iter().enumerate() {
                 let q = pos[g as usize].vec3();
                 lin.p[v][0][j] = q.x;
                 lin.p[v][1][j] = q.y;
@@ -52,7 +113,7 @@ pub(super) fn refresh_faces<P: Point3>(
         }
         lanes::face_lanes(&lin, &mut lout);
         for j in 0..m {
-            let i = base + j;
+            let i = I::id(&idx, base, j);
             let tri = faces[i];
             let r = tri.map(&rad);
             let h = if r[0] == r[1] && r[1] == r[2] {
@@ -64,7 +125,6 @@ pub(super) fn refresh_faces<P: Point3>(
                 (h.area, h.void_area, h.throat_radius, h.flags);
             poke += u32::from(h.flags & FACE_POKE_THROUGH != 0);
         }
-        base += m;
     }
     poke
 }
@@ -75,8 +135,11 @@ pub(super) fn refresh_faces<P: Point3>(
 /// and count per cell; then the chunk's poke-through candidates in lanes
 /// ([`lanes::poke_lanes`]). The rare exact sign of a near-flat cell and the library `atan2`
 /// outside the lane domain run out of line.
+// The inputs are the pass's own (read-only tables, outputs, report, visited ids): bundling
+// them into a struct would only move the list elsewhere.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) fn refresh_cells<P: Point3>(
+pub(super) fn refresh_cells<P: Point3, I: Ids>(
     t: &Triangulation,
     pos: &[P],
     rad: impl Fn(u32) -> f64,
@@ -84,6 +147,7 @@ pub(super) fn refresh_cells<P: Point3>(
     f: &FaceArrays,
     c: &mut CellArrays,
     rep: &mut RefreshReport,
+    ids: I,
 ) {
     let nc = t.cells.len();
     let (cells, cell_edges, cell_faces) =
@@ -95,11 +159,14 @@ pub(super) fn refresh_cells<P: Point3>(
     let gather = |w: [u32; 4]| w.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (CellIn::new(), CellOut::new());
     let mut poke = PokeQueue::new();
-    let mut base = 0;
-    while base < nc {
-        let m = (nc - base).min(CH);
+    let (mut it, mut idx) = (ids.iter(), [0usize; CH]);
+    loop {
+        let (base, m) = I::next_chunk(&mut it, &mut idx);
+        if m == 0 {
+            break;
+        }
         for j in 0..m {
-            let i = base + j;
+            let i = I::id(&idx, base, j);
             for (v, &g) in cells[i].iter().enumerate() {
                 let q = pos[g as usize].vec3();
                 lin.p[v][0][j] = q.x;
@@ -115,7 +182,7 @@ pub(super) fn refresh_cells<P: Point3>(
         }
         lanes::cell_lanes(&lin, &mut lout);
         for j in 0..m {
-            let i = base + j;
+            let i = I::id(&idx, base, j);
             let w = cells[i];
             // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
             let v6 = -lout.det[j];
@@ -150,14 +217,13 @@ pub(super) fn refresh_cells<P: Point3>(
         // radius to its opposite triangle), one lane per candidate.
         lanes::poke_lanes(&lin, &mut poke);
         for k in 0..poke.len {
-            let i = base + usize::from(poke.cell[k]);
+            let i = I::id(&idx, base, usize::from(poke.cell[k]));
             let was = flags_out[i];
             let now = was | if poke.hit[k] { CELL_POKE_THROUGH } else { 0 };
             flags_out[i] = now;
             rep.poke_through_cells += u32::from(now != was);
         }
         poke.len = 0;
-        base += m;
     }
 }
 
@@ -171,15 +237,18 @@ pub(super) fn count_non_delaunay<P: Point3>(
     pos: &[P],
     c: &CellArrays,
     face_flags: &mut [u8],
+    ids: impl Ids,
 ) -> u32 {
     let face_flags = &mut face_flags[..face_far.len()];
+    let face_cells = &t.face_cells[..face_far.len()];
     let mut count = 0;
     // All cell arrays re-sliced to one length, so one bounds check on c0 covers every read.
     let nc = c.volume.len();
     let (centre, radius) = (&c.circumcentre[..nc], &c.circumradius[..nc]);
     let (flags, volume) = (&c.flags[..nc], &c.volume[..nc]);
     let mut queue = SphereQueue::new();
-    for (f, (&far, fc)) in face_far.iter().zip(t.face_cells.iter()).enumerate() {
+    for f in ids.iter() {
+        let (far, fc) = (face_far[f], face_cells[f]);
         if far == NONE {
             continue;
         }

@@ -1,0 +1,172 @@
+//! The liquid-region refresh (`PoreNetwork::refresh_region`) on a real packing: the same bits
+//! as the full refresh wherever it recomputes, nothing changed elsewhere, the same
+//! re-triangulation criterion, and both instruction-set builds alike.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use wetgran::geometry::delaunay::NONE;
+use wetgran::geometry::pore::{
+    PoreNetwork, WallExclusion, WallPlane, CELL_INVERTED, FACE_NON_DELAUNAY,
+};
+
+/// Counts allocations (one test in this binary, so nothing else allocates meanwhile).
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name);
+    let s = wetgran::cli::network::load_spheres_csv(&path).unwrap_or_else(|e| panic!("{e}"));
+    (s.pos.iter().map(|p| [p.x, p.y, p.z]).collect(), s.radius)
+}
+
+/// Walls one radius beyond the extreme centres (the grains of a CD compaction touch them).
+fn walls_around(pts: &[[f64; 3]]) -> Vec<WallPlane> {
+    (0..3)
+        .flat_map(|k| {
+            let lo = pts.iter().map(|p| p[k]).fold(f64::MAX, f64::min) - 1.0;
+            let hi = pts.iter().map(|p| p[k]).fold(f64::MIN, f64::max) + 1.0;
+            let mut n = [0.0; 3];
+            n[k] = 1.0;
+            [
+                WallPlane::new(n, lo).unwrap(),
+                WallPlane::new(n.map(|x| -x), -hi).unwrap(),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
+    let (e0, radius) = load("cd_n5000_e0.csv.zst");
+    let (e1, _) = load("cd_n5000_e1.csv.zst");
+    let built = PoreNetwork::build(&e0, &radius).expect("triangulates");
+    let walls = walls_around(&e1);
+    let excl = WallExclusion::for_radius(1.0);
+    let mut full = built.clone();
+    full.update_eligibility(&e1, &walls, excl).unwrap();
+    let mut region = full.clone();
+    let mut portable = full.clone();
+    let rf = full.refresh(&e1, &radius).unwrap();
+    let rr = region.refresh_region(&e1, &radius).unwrap();
+    portable.refresh_region_portable(&e1, &radius).unwrap();
+    assert_eq!(portable, region, "AVX2 and baseline region refresh differ");
+
+    let t = built.topology();
+    let ve = region.vertex_eligible();
+    let in_region = |c: u32| {
+        c != NONE
+            && t.cells[c as usize]
+                .iter()
+                .filter(|&&v| ve[v as usize])
+                .count()
+                >= 3
+    };
+    let bits = |x: f64| x.to_bits();
+    let (cf, cr, c0) = (full.cells(), region.cells(), built.cells());
+    let mut n_cells = 0;
+    let mut inverted = 0;
+    for c in 0..t.num_cells() {
+        let src = if in_region(c as u32) { cf } else { c0 };
+        n_cells += u32::from(in_region(c as u32));
+        inverted += u32::from(in_region(c as u32) && cf.flags[c] & CELL_INVERTED != 0);
+        for (a, b) in [
+            (&cr.volume, &src.volume),
+            (&cr.grain_volume, &src.grain_volume),
+            (&cr.pore_volume, &src.pore_volume),
+            (&cr.circumradius, &src.circumradius),
+            (&cr.pore_radius, &src.pore_radius),
+        ] {
+            assert_eq!(bits(a[c]), bits(b[c]), "cell {c}");
+        }
+        assert_eq!(cr.circumcentre[c].map(bits), src.circumcentre[c].map(bits));
+        assert_eq!(cr.flags[c], src.flags[c], "cell {c}");
+    }
+    let (ff, fr, f0) = (full.faces(), region.faces(), built.faces());
+    let mut n_faces = 0;
+    let mut non_delaunay = 0;
+    for f in 0..t.num_faces() {
+        let [a, b] = t.face_cells[f];
+        let (ra, rb) = (in_region(a), in_region(b));
+        let src = if ra || rb { ff } else { f0 };
+        n_faces += u32::from(ra || rb);
+        for (x, y) in [
+            (&fr.area, &src.area),
+            (&fr.void_area, &src.void_area),
+            (&fr.throat_radius, &src.throat_radius),
+        ] {
+            assert_eq!(bits(x[f]), bits(y[f]), "face {f}");
+        }
+        let tested = ra && rb;
+        let want = if ra != rb {
+            ff.flags[f] & !FACE_NON_DELAUNAY
+        } else {
+            src.flags[f]
+        };
+        assert_eq!(fr.flags[f], want, "face {f}");
+        non_delaunay += u32::from(tested && ff.flags[f] & FACE_NON_DELAUNAY != 0);
+    }
+    let (ef, er, e0a) = (full.edges(), region.edges(), built.edges());
+    let mut of_region = vec![false; t.num_edges()];
+    for c in 0..t.num_cells() {
+        for &e in &t.cell_edges[c] {
+            of_region[e as usize] |= in_region(c as u32);
+        }
+    }
+    for (e, (&[a, b], &of_cell)) in t.edges.iter().zip(&of_region).enumerate() {
+        let on = of_cell || (ve[a as usize] && ve[b as usize]);
+        let src = if on { ef } else { e0a };
+        assert_eq!(bits(er.length[e]), bits(src.length[e]), "edge {e}");
+        assert_eq!(bits(er.gap[e]), bits(src.gap[e]), "edge {e}");
+    }
+
+    // The report counts the region; the liquid region's defects are the full refresh's.
+    assert_eq!(rr.inverted_cells, inverted);
+    assert_eq!(rr.non_delaunay_faces, non_delaunay);
+    assert_eq!(region.eligible_defects(), full.eligible_defects());
+    let size = region.region_size();
+    assert_eq!((size.cells, size.faces), (n_cells, n_faces));
+    // The wall layers hold every poke-through cell and most inverted ones, and a third of the
+    // cells: what the region refresh skips.
+    assert_eq!(rr.poke_through_cells, 0);
+    assert!(
+        rf.poke_through_cells > 3000 && rf.inverted_cells > 1000,
+        "{rf:?}"
+    );
+    assert!(rr.inverted_cells < 10, "{rr:?}");
+    assert!(
+        3 * size.cells < 2 * t.num_cells() as u32 + 3_000,
+        "{size:?}"
+    );
+
+    // A step's network work, the top wall lowered by 0.05 R and back (a few grains change
+    // eligibility, so the incremental update runs): no allocation.
+    let mut lowered = walls.clone();
+    lowered[5].offset += 0.05;
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for w in [&lowered, &walls, &lowered, &walls] {
+        region.update_eligibility(&e1, w, excl).unwrap();
+        region.refresh_region(&e1, &radius).unwrap();
+    }
+    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    let mut probe = region.clone();
+    probe.update_eligibility(&e1, &lowered, excl).unwrap();
+    let changed = (0..e1.len())
+        .filter(|&v| probe.vertex_eligible()[v] != region.vertex_eligible()[v])
+        .count();
+    assert!((1..100).contains(&changed), "{changed} grains changed");
+    // One allocation: the first update of this clone reserves its scratch list.
+    assert_eq!(allocs, 1, "a region step allocated");
+}
