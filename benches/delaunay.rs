@@ -39,8 +39,9 @@
 //! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
 //! `region5k` builds the CD network and runs one region step at ε_A = 1 % (with
 //! `--toggle-collect=*refresh_avx2*` callgrind counts the build's full refresh and the region
-//! refresh). `region5k-perf` runs 2 000 region steps. `refresh5k-perf` refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately) and
-//! `build5k-perf` builds it (shuffled ids) 300 times, for `perf record`.
+//! refresh). For `perf record`: `region5k-perf` runs 2 000 region steps, `refresh5k-perf`
+//! refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately) and `build5k-perf`
+//! builds it (shuffled ids) 300 times.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
