@@ -210,7 +210,7 @@ pub struct RegionSize {
 /// Topology plus per-element geometry; part of the saved world state (all but the derived
 /// [`Region`] lists, which deserialization rebuilds).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "SavedNetwork")]
+#[serde(try_from = "SavedNetwork")]
 pub struct PoreNetwork {
     topo: Triangulation,
     /// Far vertex of each face seen from `face_cells[f][0]` (the vertex of `face_cells[f][1]` not
@@ -238,11 +238,42 @@ struct SavedNetwork {
     last: RefreshReport,
 }
 
-impl From<SavedNetwork> for PoreNetwork {
-    fn from(s: SavedNetwork) -> Self {
+impl TryFrom<SavedNetwork> for PoreNetwork {
+    type Error = String;
+
+    /// Rebuilds the region after checking every id it reads, so that an inconsistent
+    /// network (a checkpoint that decodes but does not hold together) is an error, not a
+    /// panic.
+    fn try_from(s: SavedNetwork) -> Result<Self, String> {
+        let t = &s.topo;
+        let (nv, nc) = (t.num_vertices as usize, t.num_cells());
+        let bad = |what: &str| Err(format!("pore network: {what} out of range"));
+        if s.vertex_eligible.len() != nv {
+            return bad("vertex eligibility length");
+        }
+        if t.cells.iter().flatten().any(|&v| v as usize >= nv) {
+            return bad("cell vertex");
+        }
+        if t.face_cells
+            .iter()
+            .any(|&[a, b]| a as usize >= nc || (b != NONE && b as usize >= nc))
+        {
+            return bad("face cell");
+        }
+        if t.edges.iter().flatten().any(|&v| v as usize >= nv) {
+            return bad("edge vertex");
+        }
+        let offsets_ok = t.edge_ring_offsets.len() == t.num_edges() + 1
+            && t.edge_ring_offsets.windows(2).all(|w| w[0] <= w[1])
+            && t.edge_ring_offsets
+                .last()
+                .is_some_and(|&o| o as usize <= t.edge_ring.len());
+        if !offsets_ok || t.edge_ring.iter().any(|&c| c as usize >= nc) {
+            return bad("edge ring");
+        }
         let mut region = Region::default();
         region.rebuild(&s.topo, &s.vertex_eligible);
-        PoreNetwork {
+        Ok(PoreNetwork {
             topo: s.topo,
             face_far: s.face_far,
             cells: s.cells,
@@ -251,7 +282,7 @@ impl From<SavedNetwork> for PoreNetwork {
             vertex_eligible: s.vertex_eligible,
             last: s.last,
             region,
-        }
+        })
     }
 }
 

@@ -274,6 +274,29 @@ mod tests {
         assert!(few >= 10 && many >= 2, "few {few}, many {many}");
     }
 
+    /// A network whose ids do not hold together decodes to an error, not a panic.
+    #[test]
+    fn inconsistent_saved_network_is_an_error() {
+        let pts = grains(3, 7);
+        let net = PoreNetwork::build(&pts, &vec![1.0; pts.len()]).unwrap();
+        let cfg = bincode::config::standard();
+        let decode = |n: &PoreNetwork| {
+            let bytes = bincode::serde::encode_to_vec(n, cfg).unwrap();
+            bincode::serde::decode_from_slice::<PoreNetwork, _>(&bytes, cfg).map(|r| r.0)
+        };
+        assert_eq!(decode(&net).unwrap(), net);
+        let mut bad = [net.clone(), net.clone(), net.clone(), net.clone()];
+        bad[0].topo.cells[3][1] = 1_000;
+        bad[1].topo.face_cells[2][0] = 1_000_000;
+        bad[2].topo.edge_ring.push(0);
+        bad[2].topo.edge_ring_offsets.pop();
+        bad[3].vertex_eligible.pop();
+        for (k, b) in bad.iter().enumerate() {
+            let e = decode(b).expect_err("inconsistent network decoded");
+            assert!(e.to_string().contains("out of range"), "case {k}: {e}");
+        }
+    }
+
     #[test]
     fn bit_iteration_lists_set_bits_in_order() {
         let mut bits = vec![0u64; 4];
