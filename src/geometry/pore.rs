@@ -207,8 +207,8 @@ pub struct RegionSize {
     pub delaunay_faces: u32,
 }
 
-/// Topology plus per-element geometry; part of the saved world state (all but the derived
-/// [`Region`] lists, which deserialization rebuilds).
+/// Topology plus per-element geometry; part of the saved world state (all but the liquid
+/// region's bit sets, which are derived and rebuilt on deserialization).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "SavedNetwork")]
 pub struct PoreNetwork {
