@@ -191,18 +191,9 @@ fn lattice_refresh() -> RefreshCase {
 /// Six wall planes against the outer grains of `pts` (R = 1), as in the CD compaction that
 /// made the packing: each one radius beyond the extreme centres.
 fn walls_around(pts: &[[f64; 3]]) -> Vec<WallPlane> {
-    (0..3)
-        .flat_map(|k| {
-            let lo = pts.iter().map(|p| p[k]).fold(f64::MAX, f64::min) - 1.0;
-            let hi = pts.iter().map(|p| p[k]).fold(f64::MIN, f64::max) + 1.0;
-            let mut n = [0.0; 3];
-            n[k] = 1.0;
-            [
-                WallPlane::new(n, lo).expect("unit normal"),
-                WallPlane::new(n.map(|x| -x), -hi).expect("unit normal"),
-            ]
-        })
-        .collect()
+    WallPlane::box_around(pts, 1.0)
+        .expect("finite packing")
+        .to_vec()
 }
 
 /// One step's network work in a wet run between walls: the eligibility for the walls at these

@@ -290,19 +290,7 @@ fn cd_packing_digest_is_unchanged() {
     );
     // Inside the liquid region (more than 2R from walls placed against the outer grains) no
     // cell has inverted at 1 % strain: the inverted cells are the wall layers' flat cells.
-    let walls: Vec<WallPlane> = (0..3)
-        .flat_map(|k| {
-            let lo = e1.iter().map(|p| p[k]).fold(f64::MAX, f64::min) - 1.0;
-            let hi = e1.iter().map(|p| p[k]).fold(f64::MIN, f64::max) + 1.0;
-            let mut n = [0.0; 3];
-            n[k] = 1.0;
-            let m = n.map(|x| -x);
-            [
-                WallPlane::new(n, lo).unwrap(),
-                WallPlane::new(m, -hi).unwrap(),
-            ]
-        })
-        .collect();
+    let walls = WallPlane::box_around(&e1, 1.0).unwrap();
     net.update_eligibility(&e1, &walls, WallExclusion::for_radius(1.0))
         .expect("valid planes");
     let d = net.eligible_defects();

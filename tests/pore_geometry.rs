@@ -6,9 +6,7 @@
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::f64::consts::PI;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use wetgran::geometry::delaunay::LOCAL_EDGES;
 use wetgran::geometry::pore::{
     formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED,
@@ -16,20 +14,11 @@ use wetgran::geometry::pore::{
 };
 use wetgran::math::Vec3;
 
-/// Counts allocations so the test can prove `refresh` allocates nothing.
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
+mod common;
+
+/// Counts allocations (`common::allocations`).
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::Counting = common::Counting;
 
 fn unif(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
@@ -403,9 +392,9 @@ fn refresh_is_allocation_free_reversible_and_counts_damage() {
             Vec3::new(p[0] + d(), p[1] + d(), p[2] + d())
         })
         .collect();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = common::allocations();
     let rep = net.refresh(&moved, &r).unwrap();
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let after = common::allocations();
     assert_eq!(after, before, "refresh allocated");
     // The filtered count equals the exact count of the topology checker.
     let moved_arr: Vec<[f64; 3]> = moved.iter().map(|v| [v.x, v.y, v.z]).collect();
@@ -535,4 +524,35 @@ fn network_serializes_and_rejects_bad_radii() {
     bad[3] = f64::NAN;
     assert!(PoreNetwork::build(&pts, &bad).is_err());
     assert!(PoreNetwork::build(&pts, &r[1..]).is_err());
+}
+
+/// `WallPlane::box_around`: the six planes `margin` beyond the extreme centres, normals
+/// pointing in, so every centre is at least `margin` from each and the extreme ones exactly.
+#[test]
+fn box_around_stands_margin_beyond_the_extreme_centres() {
+    let pts = [[0.5, -2.0, 3.0], [4.0, 1.0, -1.0], [2.0, 0.0, 7.5]];
+    let w = WallPlane::box_around(&pts, 1.0).unwrap();
+    let lo = [0.5, -2.0, -1.0];
+    let hi = [4.0, 1.0, 7.5];
+    for k in 0..3 {
+        let (a, b) = (w[2 * k], w[2 * k + 1]);
+        assert_eq!(a.normal[k], 1.0);
+        assert_eq!(b.normal[k], -1.0);
+        assert_eq!((a.offset, b.offset), (lo[k] - 1.0, -(hi[k] + 1.0)));
+        for p in &pts {
+            for pl in [a, b] {
+                // Inside: signed distance n·p − c ≥ margin.
+                let s: f64 = (0..3).map(|i| pl.normal[i] * p[i]).sum::<f64>() - pl.offset;
+                assert!(s >= 1.0 - 1e-12, "{p:?} {pl:?}");
+            }
+        }
+        let dmin = |pl: WallPlane| {
+            pts.iter()
+                .map(|p| pl.distance(v3(*p)))
+                .fold(f64::MAX, f64::min)
+        };
+        assert_eq!((dmin(a), dmin(b)), (1.0, 1.0));
+    }
+    assert!(WallPlane::box_around::<[f64; 3]>(&[], 1.0).is_none());
+    assert!(WallPlane::box_around(&[[0.0, f64::NAN, 0.0], [1.0, 1.0, 1.0]], 1.0).is_none());
 }

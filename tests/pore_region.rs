@@ -2,27 +2,16 @@
 //! as the full refresh wherever it recomputes, nothing changed elsewhere, the same
 //! re-triangulation criterion, and both instruction-set builds alike.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use wetgran::geometry::delaunay::NONE;
 use wetgran::geometry::pore::{
     PoreNetwork, WallExclusion, WallPlane, CELL_INVERTED, FACE_NON_DELAUNAY,
 };
 
-/// Counts allocations (one test in this binary, so nothing else allocates meanwhile).
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
+mod common;
+
+/// Counts allocations (`common::allocations`).
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::Counting = common::Counting;
 
 fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -32,28 +21,13 @@ fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
     (s.pos.iter().map(|p| [p.x, p.y, p.z]).collect(), s.radius)
 }
 
-/// Walls one radius beyond the extreme centres (the grains of a CD compaction touch them).
-fn walls_around(pts: &[[f64; 3]]) -> Vec<WallPlane> {
-    (0..3)
-        .flat_map(|k| {
-            let lo = pts.iter().map(|p| p[k]).fold(f64::MAX, f64::min) - 1.0;
-            let hi = pts.iter().map(|p| p[k]).fold(f64::MIN, f64::max) + 1.0;
-            let mut n = [0.0; 3];
-            n[k] = 1.0;
-            [
-                WallPlane::new(n, lo).unwrap(),
-                WallPlane::new(n.map(|x| -x), -hi).unwrap(),
-            ]
-        })
-        .collect()
-}
-
 #[test]
 fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let (e0, radius) = load("cd_n5000_e0.csv.zst");
     let (e1, _) = load("cd_n5000_e1.csv.zst");
     let built = PoreNetwork::build(&e0, &radius).expect("triangulates");
-    let walls = walls_around(&e1);
+    // Walls one radius beyond the extreme centres (the grains of a CD compaction touch them).
+    let walls = WallPlane::box_around(&e1, 1.0).unwrap();
     let excl = WallExclusion::for_radius(1.0);
     let mut full = built.clone();
     full.update_eligibility(&e1, &walls, excl).unwrap();
@@ -153,14 +127,14 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
 
     // A step's network work, the top wall lowered by 0.05 R and back (a few grains change
     // eligibility, so the incremental update runs): no allocation.
-    let mut lowered = walls.clone();
+    let mut lowered = walls;
     lowered[5].offset += 0.05;
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = common::allocations();
     for w in [&lowered, &walls, &lowered, &walls] {
-        region.update_eligibility(&e1, w, excl).unwrap();
+        region.update_eligibility(&e1, &w[..], excl).unwrap();
         region.refresh_region(&e1, &radius).unwrap();
     }
-    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    let allocs = common::allocations() - before;
     let mut probe = region.clone();
     probe.update_eligibility(&e1, &lowered, excl).unwrap();
     let changed = (0..e1.len())

@@ -89,6 +89,34 @@ impl WallPlane {
         })
     }
 
+    /// The six axis-aligned planes `margin` beyond the extreme centres of `pts`, in the order
+    /// −x, +x, −y, +y, −z, +z side (each normal pointing into the box). With `margin` = R
+    /// they stand where the walls of a packing compacted between six walls were. `None` for
+    /// an empty set or non-finite input.
+    pub fn box_around<P: Point3>(pts: &[P], margin: f64) -> Option<[WallPlane; 6]> {
+        let first = pts.first()?.vec3();
+        let (mut lo, mut hi) = (first, first);
+        for p in pts {
+            let v = p.vec3();
+            if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
+                return None;
+            }
+            lo = lo.inf(&v);
+            hi = hi.sup(&v);
+        }
+        let mut out = [WallPlane {
+            normal: [0.0; 3],
+            offset: 0.0,
+        }; 6];
+        for k in 0..3 {
+            let mut n = [0.0; 3];
+            n[k] = 1.0;
+            out[2 * k] = WallPlane::new(n, lo[k] - margin)?;
+            out[2 * k + 1] = WallPlane::new(n.map(|x| -x), -(hi[k] + margin))?;
+        }
+        Some(out)
+    }
+
     /// Unsigned distance from `p` to the plane (exact for a unit normal).
     #[inline]
     pub fn distance(&self, p: Vec3) -> f64 {

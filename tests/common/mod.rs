@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use wetgran::params::Params;
 use wetgran::scenario::{build_world, Scenario};
 use wetgran::step::{step, Workspace};
@@ -112,3 +114,25 @@ stop = { max_steps = 300 }
 film_volume = 0.002
 wall_exclusion_radii = 0.0
 "#;
+
+/// An allocator that counts allocations, for tests that prove a hot path allocates nothing.
+/// A test binary installs it with
+/// `#[global_allocator] static GLOBAL: common::Counting = common::Counting;` and reads
+/// [`allocations`] around the code under test (other tests of the binary run in parallel, so
+/// keep such a check in a binary, or a test, where nothing else allocates meanwhile).
+pub struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+/// Allocations so far through [`Counting`].
+pub fn allocations() -> usize {
+    ALLOCS.load(Ordering::Relaxed)
+}
