@@ -339,6 +339,10 @@ impl<'a> Kernel<'a> {
         while let Some(t) = self.stack.pop() {
             self.cavity.push(t);
             let nb = self.t[t as usize].nb;
+            // The conflict tests below read the neighbours' vertices, scattered in the pool.
+            for &u in &nb {
+                super::prefetch(self.t.get(u as usize));
+            }
             let ms = nb.map(|u| self.mark[u as usize]);
             // Neighbours not yet in the cavity, as a bit set: whether a neighbour is already in
             // is a coin flip, so testing it slot by slot mispredicts; walking the set bits costs

@@ -29,6 +29,26 @@ mod topology;
 
 use serde::{Deserialize, Serialize};
 
+/// Hint that `x` will be read soon: a cache prefetch, which never faults and changes no
+/// result. Why: the build's scattered reads (kernel slots in canonical order, cells around a
+/// vertex, a conflict test's neighbour tets) miss the L2 cache on a 5 000-point input, and
+/// on an AMD EPYC VM the prefetches below made builds 18 % faster (paired median of 150
+/// interleaved builds, session 9).
+#[inline(always)]
+pub(crate) fn prefetch<T>(x: Option<&T>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(x) = x {
+        // SAFETY: a prefetch only hints the cache; it is defined for any address.
+        unsafe {
+            core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(
+                (x as *const T).cast::<i8>(),
+            )
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+}
+
 /// "No element": a hull face has no cell on its outer side.
 pub const NONE: u32 = u32::MAX;
 

@@ -50,6 +50,9 @@ fn slot_of(w: &[u32; 4], x: u32) -> usize {
     usize::from(w[1] == x) + 2 * usize::from(w[2] == x) + 3 * usize::from(w[3] == x)
 }
 
+/// How many iterations ahead the scattered reads of the assembly are prefetched.
+const PREFETCH_AHEAD: usize = 8;
+
 /// Local edge index of the slot pair (i, j), in `LOCAL_EDGES` order (diagonal unused).
 const EDGE_OF_SLOTS: [[u8; 4]; 4] = [[6, 0, 1, 2], [0, 6, 3, 4], [1, 3, 6, 5], [2, 4, 5, 6]];
 
@@ -103,6 +106,12 @@ pub(super) fn assemble(
     // match them up), then remapped once `map` is complete; infinite tets map to NONE.
     let mut cell_neighbors = Vec::with_capacity(keyed.len());
     for (c, &(_, _, t)) in keyed.iter().enumerate() {
+        // The kernel's slots in canonical order are scattered: fetch a few iterations ahead.
+        super::prefetch(
+            keyed
+                .get(c + PREFETCH_AHEAD)
+                .and_then(|e| k.t.get(e.2 as usize)),
+        );
         map[t as usize] = c as u32;
         let mut w = k.t[t as usize].v;
         let mut nb = k.t[t as usize].nb;
@@ -170,7 +179,14 @@ pub(super) fn assemble(
         let hi = vertex_cell_offsets[a as usize + 1] as usize;
         // Whether b > a is a coin flip; a new partner (about one visit in fourteen) is not, so
         // only that is a branch, and the cell count per partner is added as 0 or 1.
-        for &c in &vertex_cell_list[lo..hi] {
+        for (i, &c) in vertex_cell_list[lo..hi].iter().enumerate() {
+            // Scattered cells: their vertices are read here, their neighbours and edge slots
+            // by the ring walks below.
+            if let Some(&d) = vertex_cell_list.get(lo + i + PREFETCH_AHEAD) {
+                super::prefetch(cells.get(d as usize));
+                super::prefetch(cell_neighbors.get(d as usize));
+                super::prefetch(cell_edges.get(d as usize));
+            }
             let w = cells[c as usize];
             for &b in &w {
                 let above = b > a;
