@@ -8,8 +8,13 @@ use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
 };
-use crate::geometry::delaunay::{predicates, Triangulation, NONE};
+use crate::geometry::delaunay::{predicates, prefetch, Triangulation, NONE};
 use crate::math::{fdlibm_atan2, Vec3};
+
+/// How many cells ahead the cell pass prefetches the lengths and areas it gathers (measured
+/// on an AMD EPYC VM: 0.90–0.93 of the refresh time, paired medians of 400 interleaved
+/// refreshes with and without).
+const PREFETCH_AHEAD: usize = 16;
 
 /// The elements a pass visits, in increasing id order. The chunked passes take them `CH` at a
 /// time: [`Ids::next_chunk`] says how many and [`Ids::id`] which (for [`Every`], `base + j`
@@ -172,6 +177,18 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
                 lin.p[v][0][j] = q.x;
                 lin.p[v][1][j] = q.y;
                 lin.p[v][2][j] = q.z;
+            }
+            // The lengths and areas a cell reads are scattered over the edge and face
+            // arrays (ids follow vertex tuples, not space): fetch them half a chunk ahead.
+            if let Some(ahead) = cell_edges.get(i + PREFETCH_AHEAD) {
+                for &ei in ahead {
+                    prefetch(e.length.get(ei as usize));
+                }
+            }
+            if let Some(ahead) = cell_faces.get(i + PREFETCH_AHEAD) {
+                for &fi in ahead {
+                    prefetch(f.area.get(fi as usize));
+                }
             }
             for (k, &ei) in cell_edges[i].iter().enumerate() {
                 lin.l[k][j] = e.length[ei as usize];
