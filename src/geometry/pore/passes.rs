@@ -265,6 +265,16 @@ pub(super) fn count_non_delaunay<P: Point3>(
     let (flags, volume) = (&c.flags[..nc], &c.volume[..nc]);
     let mut queue = SphereQueue::new();
     for f in ids.iter() {
+        // The lower cell of a face is scattered over the cell arrays: its circumsphere,
+        // volume and flags are fetched for the face 16 ahead (0.92–0.94 of the refresh time
+        // in paired medians on the EPYC VM; the minima, in quiet moments, do not change).
+        if let Some(&[a, _]) = face_cells.get(f + PREFETCH_AHEAD) {
+            let a = a as usize;
+            prefetch(centre.get(a));
+            prefetch(radius.get(a));
+            prefetch(volume.get(a));
+            prefetch(flags.get(a));
+        }
         let (far, fc) = (face_far[f], face_cells[f]);
         if far == NONE {
             continue;
