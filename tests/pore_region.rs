@@ -13,6 +13,11 @@ mod common;
 #[global_allocator]
 static GLOBAL: common::Counting = common::Counting;
 
+/// The network's serialized bytes: equal bytes mean equal bits, NaN included.
+fn bytes(n: &PoreNetwork) -> Vec<u8> {
+    bincode::serde::encode_to_vec(n, bincode::config::standard()).expect("serializes")
+}
+
 fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
@@ -26,6 +31,16 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let (e0, radius) = load("cd_n5000_e0.csv.zst");
     let (e1, _) = load("cd_n5000_e1.csv.zst");
     let built = PoreNetwork::build(&e0, &radius).expect("triangulates");
+    // Before any wall is set every element is eligible: the region refresh is the full one.
+    let (mut a, mut b) = (built.clone(), built.clone());
+    a.refresh(&e1, &radius).unwrap();
+    b.refresh_region(&e1, &radius).unwrap();
+    // (Compared as bytes: a flat cell's circumcentre is NaN, which `==` never equals.)
+    assert!(
+        bytes(&a) == bytes(&b),
+        "region refresh without walls differs from the full refresh"
+    );
+    assert_eq!(b.region_size().cells as usize, built.topology().num_cells());
     // Walls one radius beyond the extreme centres (the grains of a CD compaction touch them).
     let walls = WallPlane::box_around(&e1, 1.0).unwrap();
     let excl = WallExclusion::for_radius(1.0);
@@ -36,7 +51,10 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let rf = full.refresh(&e1, &radius).unwrap();
     let rr = region.refresh_region(&e1, &radius).unwrap();
     portable.refresh_region_portable(&e1, &radius).unwrap();
-    assert_eq!(portable, region, "AVX2 and baseline region refresh differ");
+    assert!(
+        bytes(&portable) == bytes(&region),
+        "AVX2 and baseline region refresh differ"
+    );
 
     let t = built.topology();
     let ve = region.vertex_eligible();
