@@ -26,7 +26,7 @@ mod region;
 use crate::geometry::delaunay::{Triangulation, NONE};
 use crate::math::Vec3;
 use passes::{Every, Ids};
-use region::{Marked, Region};
+use region::{Eligible, Marked, Region};
 use serde::{Deserialize, Serialize};
 
 pub use formulas::{
@@ -299,14 +299,33 @@ impl TryFrom<SavedNetwork> for PoreNetwork {
         if !offsets_ok || t.edge_ring.iter().any(|&c| c as usize >= nc) {
             return bad("edge ring");
         }
+        if t.faces.iter().flatten().any(|&v| v as usize >= nv) {
+            return bad("face vertex");
+        }
+        let (mut cells, mut faces, mut edges) = (s.cells, s.faces, s.edges);
+        let lengths = [
+            (cells.eligible.len(), nc),
+            (faces.eligible.len(), t.num_faces()),
+            (edges.eligible.len(), t.num_edges()),
+            (t.face_cells.len(), t.num_faces()),
+        ];
+        if lengths.iter().any(|&(a, b)| a != b) {
+            return bad("element array length");
+        }
+        // The eligibility flags are recomputed with the region: the same values as saved.
         let mut region = Region::default();
-        region.rebuild(&s.topo, &s.vertex_eligible);
+        let el = Eligible {
+            cells: &mut cells.eligible,
+            faces: &mut faces.eligible,
+            edges: &mut edges.eligible,
+        };
+        region.rebuild(&s.topo, &s.vertex_eligible, el);
         Ok(PoreNetwork {
             topo: s.topo,
             face_far: s.face_far,
-            cells: s.cells,
-            faces: s.faces,
-            edges: s.edges,
+            cells,
+            faces,
+            edges,
             vertex_eligible: s.vertex_eligible,
             last: s.last,
             region,
@@ -387,7 +406,12 @@ impl PoreNetwork {
             last: RefreshReport::default(),
             region: Region::default(),
         };
-        net.region.rebuild(&net.topo, &net.vertex_eligible);
+        let el = Eligible {
+            cells: &mut net.cells.eligible,
+            faces: &mut net.faces.eligible,
+            edges: &mut net.edges.eligible,
+        };
+        net.region.rebuild(&net.topo, &net.vertex_eligible, el);
         net.refresh(pos, radius)?;
         Ok(net)
     }
@@ -656,35 +680,18 @@ impl PoreNetwork {
         }
         // Element eligibility and the region are functions of the vertex eligibility. In most
         // steps of a run no grain crosses the exclusion distance and nothing else is redone;
-        // when a few do, only the elements around them (every element holding a vertex is an
-        // element of one of its cells); when many do (the first walls), everything.
+        // when a few do, only the elements around them; when many do (the first walls),
+        // everything.
         let (t, ve) = (&self.topo, &self.vertex_eligible);
-        let all = |w: &[u32]| w.iter().all(|&v| ve[v as usize]);
+        let el = Eligible {
+            cells: &mut self.cells.eligible,
+            faces: &mut self.faces.eligible,
+            edges: &mut self.edges.eligible,
+        };
         if changed.len() * 16 > ve.len() {
-            for (el, w) in self.cells.eligible.iter_mut().zip(&t.cells) {
-                *el = all(w);
-            }
-            for (el, tri) in self.faces.eligible.iter_mut().zip(&t.faces) {
-                *el = all(tri);
-            }
-            for (el, pair) in self.edges.eligible.iter_mut().zip(&t.edges) {
-                *el = all(pair);
-            }
-            self.region.rebuild(t, ve);
+            self.region.rebuild(t, ve, el);
         } else if !changed.is_empty() {
-            for &v in &changed {
-                for &c in t.vertex_cells(v) {
-                    let c = c as usize;
-                    self.cells.eligible[c] = all(&t.cells[c]);
-                    for &f in &t.cell_faces[c] {
-                        self.faces.eligible[f as usize] = all(&t.faces[f as usize]);
-                    }
-                    for &e in &t.cell_edges[c] {
-                        self.edges.eligible[e as usize] = all(&t.edges[e as usize]);
-                    }
-                }
-            }
-            self.region.update(t, ve, &changed);
+            self.region.update(t, ve, el, &changed);
         }
         changed.clear();
         self.region.changed = changed;

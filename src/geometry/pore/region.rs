@@ -40,20 +40,29 @@ fn set(bits: &mut [u64], i: usize, on: bool) {
     *w = (*w & !m) | (m * u64::from(on));
 }
 
-/// Whether cell `c` has at least three eligible vertices.
+/// Number of eligible vertices of cell `c` (0 for `NONE`).
 #[inline(always)]
-fn region_cell(t: &Triangulation, ve: &[bool], c: u32) -> bool {
-    c != NONE
-        && t.cells[c as usize]
-            .iter()
-            .map(|&v| u32::from(ve[v as usize]))
-            .sum::<u32>()
-            >= 3
+fn eligible_vertices(t: &Triangulation, ve: &[bool], c: u32) -> u32 {
+    if c == NONE {
+        return 0;
+    }
+    t.cells[c as usize]
+        .iter()
+        .map(|&v| u32::from(ve[v as usize]))
+        .sum()
+}
+
+/// The per-element eligibility flags (an element is eligible when all its vertices are),
+/// kept by the same walks that keep the region.
+pub(super) struct Eligible<'a> {
+    pub cells: &'a mut [bool],
+    pub faces: &'a mut [bool],
+    pub edges: &'a mut [bool],
 }
 
 impl Region {
-    /// All sets recomputed from scratch (the buffers keep their capacity).
-    pub fn rebuild(&mut self, t: &Triangulation, ve: &[bool]) {
+    /// All sets and flags recomputed from scratch (the buffers keep their capacity).
+    pub fn rebuild(&mut self, t: &Triangulation, ve: &[bool], el: Eligible<'_>) {
         let words = |n: usize| n.div_ceil(64);
         for (bits, n) in [
             (&mut self.cells, t.num_cells()),
@@ -65,57 +74,68 @@ impl Region {
             bits.resize(words(n), 0);
         }
         for c in 0..t.num_cells() {
-            set(&mut self.cells, c, region_cell(t, ve, c as u32));
+            self.update_cell(t, ve, el.cells, c);
         }
         for f in 0..t.num_faces() {
-            self.update_face(t, f);
+            self.update_face(t, ve, el.faces, f);
         }
         for e in 0..t.num_edges() {
-            self.update_edge(t, ve, e);
+            self.update_edge(t, ve, el.edges, e);
         }
     }
 
-    /// Updates the sets after the vertices in `changed` switched eligibility (`ve` is the new
-    /// eligibility): the cells around them, then those cells' faces and edges, which are all
-    /// the elements whose membership can depend on a changed vertex. Same sets as
-    /// [`Region::rebuild`].
-    pub fn update(&mut self, t: &Triangulation, ve: &[bool], changed: &[u32]) {
+    /// Updates the sets and flags after the vertices in `changed` switched eligibility (`ve`
+    /// is the new eligibility): the cells around them, then those cells' faces and edges,
+    /// which are all the elements that hold a changed vertex or whose membership can depend
+    /// on one (every face and edge belongs to a cell). Same result as [`Region::rebuild`].
+    pub fn update(&mut self, t: &Triangulation, ve: &[bool], el: Eligible<'_>, changed: &[u32]) {
         for &v in changed {
             for &c in t.vertex_cells(v) {
-                set(&mut self.cells, c as usize, region_cell(t, ve, c));
+                self.update_cell(t, ve, el.cells, c as usize);
             }
         }
         for &v in changed {
             for &c in t.vertex_cells(v) {
                 for &f in &t.cell_faces[c as usize] {
-                    self.update_face(t, f as usize);
+                    self.update_face(t, ve, el.faces, f as usize);
                 }
                 for &e in &t.cell_edges[c as usize] {
-                    self.update_edge(t, ve, e as usize);
+                    self.update_edge(t, ve, el.edges, e as usize);
                 }
             }
         }
     }
 
-    /// Face `f` from the (already updated) cell set.
+    /// Cell `c`: in the region with at least three eligible vertices, eligible with four.
     #[inline(always)]
-    fn update_face(&mut self, t: &Triangulation, f: usize) {
+    fn update_cell(&mut self, t: &Triangulation, ve: &[bool], el: &mut [bool], c: usize) {
+        let n = eligible_vertices(t, ve, c as u32);
+        set(&mut self.cells, c, n >= 3);
+        el[c] = n == 4;
+    }
+
+    /// Face `f` from its vertices and the (already updated) cell set.
+    #[inline(always)]
+    fn update_face(&mut self, t: &Triangulation, ve: &[bool], el: &mut [bool], f: usize) {
         let [c0, c1] = t.face_cells[f];
         let r0 = get(&self.cells, c0 as usize);
         let r1 = c1 != NONE && get(&self.cells, c1 as usize);
         set(&mut self.faces, f, r0 | r1);
         set(&mut self.delaunay, f, r0 & r1);
+        el[f] = t.faces[f].iter().all(|&v| ve[v as usize]);
     }
 
     /// Edge `e` from its endpoints and the (already updated) cell set.
     #[inline(always)]
-    fn update_edge(&mut self, t: &Triangulation, ve: &[bool], e: usize) {
+    fn update_edge(&mut self, t: &Triangulation, ve: &[bool], el: &mut [bool], e: usize) {
         let [a, b] = t.edges[e];
-        let on = (ve[a as usize] && ve[b as usize])
+        let eligible = ve[a as usize] && ve[b as usize];
+        let on = eligible
             || t.edge_cells(e as u32)
                 .iter()
                 .any(|&c| get(&self.cells, c as usize));
         set(&mut self.edges, e, on);
+        el[e] = eligible;
     }
 }
 
@@ -231,8 +251,26 @@ mod tests {
         }
         // Rebuilding gives the same sets, and so does deserialization (which rebuilds them).
         let mut fresh = Region::default();
-        fresh.rebuild(t, ve);
+        let (mut c, mut f, mut e) = (
+            net.cells.eligible.clone(),
+            net.faces.eligible.clone(),
+            net.edges.eligible.clone(),
+        );
+        let el = Eligible {
+            cells: &mut c,
+            faces: &mut f,
+            edges: &mut e,
+        };
+        fresh.rebuild(t, ve, el);
         assert_eq!(&fresh, r);
+        assert_eq!(
+            (&c, &f, &e),
+            (
+                &net.cells.eligible,
+                &net.faces.eligible,
+                &net.edges.eligible
+            )
+        );
         let cfg = bincode::config::standard();
         let bytes = bincode::serde::encode_to_vec(net, cfg).unwrap();
         let (back, _): (PoreNetwork, usize) =
