@@ -382,13 +382,14 @@ impl<'a> Kernel<'a> {
             let (t, k) = self.boundary[bi];
             let k = k as usize;
             let nt = self.alloc();
-            let mut w = self.t[t as usize].v;
-            w[k] = pi;
-            let outer = self.t[t as usize].nb[k];
-            self.t[nt as usize].v = w;
-            let mut n = [DEAD; 4];
-            n[k] = outer;
-            self.t[nt as usize].nb = n;
+            let Tet { v, nb } = self.t[t as usize];
+            let outer = nb[k];
+            // Slot k replaced lane-wise (a select per slot), not by a store at a variable index
+            // into a copy: reading that copy back whole cannot be forwarded from the narrow
+            // store and stalled the pipeline (12 % of the kernel's samples on the EPYC VM).
+            let w = [0, 1, 2, 3].map(|s| if s == k { pi } else { v[s] });
+            let n = [0, 1, 2, 3].map(|s| if s == k { outer } else { DEAD });
+            self.t[nt as usize] = Tet { v: w, nb: n };
             self.mark[nt as usize] = 0;
             // The outer tet's slot facing t, found without a search loop (its position is a
             // coin flip for the branch predictor).
