@@ -134,6 +134,94 @@ fn resume_with_a_pore_network_is_byte_identical() {
     }
 }
 
+/// The liquid stage refreshes the network's liquid region for the world's walls: after every
+/// step of a pressed pour (the lid moves, so grains cross the exclusion distance), the
+/// eligibility is that of the walls at 2 R_max and every eligible cell, face and edge holds the
+/// bits a full refresh of the same topology gives it; the elements next to the walls are left
+/// out.
+#[test]
+fn liquid_stage_refreshes_the_region_for_the_walls() {
+    use wetgran::geometry::pore::{WallExclusion, WallPlane};
+    let (mut w, p, mut ws) = setup(SMALL_POUR);
+    common::advance(&mut w, &p, &mut ws, 140);
+    let net = wetgran::geometry::pore::PoreNetwork::build(&w.particles.pos, &w.particles.radius)
+        .expect("network of the pile");
+    w.pores = Some(net);
+    let r_max = w.particles.radius.iter().fold(0.0, |m: f64, &r| m.max(r));
+    let (mut changed_eligibility, mut outside_stale) = (0, 0);
+    let mut last_eligible: Option<Vec<bool>> = None;
+    for k in 0..30 {
+        wetgran::step::step(&mut w, &p, &mut ws).unwrap();
+        let net = w.pores.as_ref().unwrap();
+        let planes: Vec<WallPlane> = w
+            .walls
+            .iter()
+            .map(|wl| WallPlane::new([wl.normal.x, wl.normal.y, wl.normal.z], wl.offset).unwrap())
+            .collect();
+        let mut full = net.clone();
+        full.update_eligibility(&w.particles.pos, &planes, WallExclusion::for_radius(r_max))
+            .unwrap();
+        full.refresh(&w.particles.pos, &w.particles.radius).unwrap();
+        assert_eq!(full.vertex_eligible(), net.vertex_eligible(), "step {k}");
+        let ce = &net.cells().eligible;
+        let n_el = ce.iter().filter(|&&e| e).count();
+        assert!(
+            n_el > 0 && n_el < ce.len(),
+            "step {k}: {n_el} of {} eligible",
+            ce.len()
+        );
+        let (a, b) = (full.cells(), net.cells());
+        for c in (0..ce.len()).filter(|&c| ce[c]) {
+            let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
+            assert!(
+                same(a.volume[c], b.volume[c])
+                    && same(a.pore_volume[c], b.pore_volume[c])
+                    && same(a.circumradius[c], b.circumradius[c])
+                    && a.flags[c] == b.flags[c],
+                "step {k}, cell {c}"
+            );
+        }
+        let (fa, fb) = (full.faces(), net.faces());
+        for f in (0..fb.eligible.len()).filter(|&f| fb.eligible[f]) {
+            assert!(
+                fa.area[f].to_bits() == fb.area[f].to_bits()
+                    && fa.throat_radius[f].to_bits() == fb.throat_radius[f].to_bits()
+                    && fa.flags[f] == fb.flags[f],
+                "step {k}, face {f}"
+            );
+        }
+        let (ea, eb) = (full.edges(), net.edges());
+        for e in (0..eb.eligible.len()).filter(|&e| eb.eligible[e]) {
+            assert_eq!(
+                ea.gap[e].to_bits(),
+                eb.gap[e].to_bits(),
+                "step {k}, edge {e}"
+            );
+        }
+        assert_eq!(full.eligible_defects(), net.eligible_defects(), "step {k}");
+        assert_eq!(ws.stats.network, Some(net.last_refresh()));
+        let region = net.region_size();
+        assert!((region.cells as usize) < net.topology().num_cells());
+        // Cells with fewer than three eligible vertices are outside the region: not refreshed,
+        // so while the grains move they lag the full refresh.
+        let ve = net.vertex_eligible();
+        let topo = net.topology();
+        outside_stale += (0..ce.len())
+            .filter(|&c| topo.cells[c].iter().filter(|&&v| ve[v as usize]).count() < 3)
+            .filter(|&c| a.volume[c].to_bits() != b.volume[c].to_bits())
+            .count();
+        if let Some(prev) = &last_eligible {
+            changed_eligibility += usize::from(prev.as_slice() != net.vertex_eligible());
+        }
+        last_eligible = Some(net.vertex_eligible().to_vec());
+    }
+    assert!(
+        changed_eligibility > 0,
+        "the lid must move some grain across the exclusion distance"
+    );
+    assert!(outside_stale > 0, "the stage refreshes the region only");
+}
+
 /// Any thread count gives the same bytes (DESIGN.md §4): the coloured sweep on 1, 2 and 3
 /// threads, with a stress-controlled wall pressing a frictional pile, equals itself at every
 /// step, and hits the sweep cap often enough that the convergence sums decide the sweep count.

@@ -60,6 +60,8 @@ pub struct Workspace {
     /// This step's event records (the Runner appends them to the run's event log).
     pub events: crate::io::event_log::EventBuffer,
     pub stats: StepStats,
+    /// The walls as planes for the pore network's liquid eligibility (stage 5).
+    pub planes: Vec<crate::geometry::pore::WallPlane>,
     pub timers: StageTimers,
     /// Solver totals over the run (for summaries).
     pub total_sweeps: u64,
@@ -185,10 +187,11 @@ pub fn step_until(
     ws.timers.integrate += t.elapsed();
 
     let t = Instant::now();
-    ws.stats.network = liquid::update(world, params).map_err(|e| StepError::Network {
-        step: world.clock.step,
-        message: e.to_string(),
-    })?;
+    ws.stats.network =
+        liquid::update(world, params, &mut ws.planes).map_err(|e| StepError::Network {
+            step: world.clock.step,
+            message: e.to_string(),
+        })?;
     ws.timers.liquid += t.elapsed();
 
     let t = Instant::now();
