@@ -532,7 +532,7 @@ impl PoreNetwork {
         radius: &[f64],
         region: bool,
     ) -> RefreshReport {
-        self.refresh_radii(pos, radius, region)
+        self.refresh_radii(pos, radius, region, false)
     }
 
     /// The refresh compiled with AVX2: the lane loops of the cell and face passes run four
@@ -548,7 +548,7 @@ impl PoreNetwork {
         radius: &[f64],
         region: bool,
     ) -> RefreshReport {
-        self.refresh_radii(pos, radius, region)
+        self.refresh_radii(pos, radius, region, true)
     }
 
     #[cfg(not(target_arch = "x86_64"))]
@@ -558,23 +558,28 @@ impl PoreNetwork {
         radius: &[f64],
         region: bool,
     ) -> RefreshReport {
-        self.refresh_radii(pos, radius, region)
+        self.refresh_radii(pos, radius, region, false)
     }
 
     /// One radius for every grain (the common monodisperse case): the passes read it as a
-    /// constant instead of gathering it per vertex. Same values, so the same bits.
+    /// constant instead of gathering it per vertex, and with `lane_finish` (the AVX2 build)
+    /// the full refresh also finishes its faces and cells lane-wise for that radius
+    /// ([`lanes::face_finish_lanes`], [`lanes::cell_finish_lanes`]). Same values, so the same
+    /// bits.
     #[inline(always)]
     fn refresh_radii<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
         region: bool,
+        lane_finish: bool,
     ) -> RefreshReport {
         match radius.first() {
             Some(&r0) if radius.iter().all(|&r| r == r0) => {
-                self.refresh_scope(pos, move |_| r0, region)
+                let mono = if lane_finish { Some(r0) } else { None };
+                self.refresh_scope(pos, move |_| r0, mono, region)
             }
-            _ => self.refresh_scope(pos, |v| radius[v as usize], region),
+            _ => self.refresh_scope(pos, |v| radius[v as usize], None, region),
         }
     }
 
@@ -584,6 +589,7 @@ impl PoreNetwork {
         &mut self,
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
+        mono: Option<f64>,
         region: bool,
     ) -> RefreshReport {
         let t = &self.topo;
@@ -593,6 +599,7 @@ impl PoreNetwork {
             let rep = self.refresh_passes(
                 pos,
                 rad,
+                mono,
                 [
                     Marked(&r.cells),
                     Marked(&r.faces),
@@ -603,7 +610,7 @@ impl PoreNetwork {
             self.region = r;
             rep
         } else {
-            self.refresh_passes(pos, rad, [Every(nc), Every(nf), Every(ne), Every(nf)])
+            self.refresh_passes(pos, rad, mono, [Every(nc), Every(nf), Every(ne), Every(nf)])
         }
     }
 
@@ -617,12 +624,13 @@ impl PoreNetwork {
         &mut self,
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
+        mono: Option<f64>,
         [cells, faces, edges, delaunay]: [I; 4],
     ) -> RefreshReport {
         let t = &self.topo;
         passes::refresh_edges(t, pos, rad, &mut self.edges, edges);
         let mut rep = RefreshReport {
-            poke_through_faces: passes::refresh_faces(t, pos, rad, &mut self.faces, faces),
+            poke_through_faces: passes::refresh_faces(t, pos, rad, &mut self.faces, faces, mono),
             ..RefreshReport::default()
         };
         passes::refresh_cells(
@@ -634,6 +642,7 @@ impl PoreNetwork {
             &mut self.cells,
             &mut rep,
             cells,
+            mono,
         );
         rep.non_delaunay_faces = passes::count_non_delaunay(
             t,

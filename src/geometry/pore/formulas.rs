@@ -255,16 +255,21 @@ pub(crate) fn max_radius(r: [f64; 4]) -> f64 {
 /// round either way), which needs the positions `p()` (read only then).
 #[inline(always)]
 pub(crate) fn inverted_flag(v6: f64, lmax: f64, p: impl FnOnce() -> [Vec3; 4]) -> u8 {
-    let inverted = if v6.abs() <= 1e-12 * lmax * lmax * lmax {
-        orient_exact(p()) <= 0.0
-    } else {
-        v6 <= 0.0
+    let inverted = match inverted_float(v6, lmax) {
+        (true, _) => orient_exact(p()) <= 0.0,
+        (false, inv) => inv,
     };
     if inverted {
         CELL_INVERTED
     } else {
         0
     }
+}
+
+/// The float part of [`inverted_flag`]: (near-flat, so the exact predicate decides; 6V ≤ 0).
+#[inline(always)]
+pub(crate) fn inverted_float(v6: f64, lmax: f64) -> (bool, bool) {
+    (v6.abs() <= 1e-12 * lmax * lmax * lmax, v6 <= 0.0)
 }
 
 /// `CELL_OVERLAP` when two grains overlap by more than the tolerance.
@@ -440,9 +445,45 @@ pub(crate) fn face_finish_equal(
     b: &FaceBase,
     rcc: f64,
 ) -> FaceHot {
-    // The angles of a triangle sum to π.
-    let sectors = 0.5 * PI * r * r;
-    face_finish(p, [r; 3], b, sectors, rcc - r)
+    face_finish(p, [r; 3], b, equal_sectors(r), rcc - r)
+}
+
+/// Grain area in a throat triangle of three equal radii r: the angles sum to π.
+#[inline(always)]
+pub(crate) fn equal_sectors(r: f64) -> f64 {
+    0.5 * PI * r * r
+}
+
+/// [`face_finish`] but the exact poke-through test: its result without `FACE_POKE_THROUGH`,
+/// and the candidate mask that test needs.
+pub(crate) struct FaceParts {
+    pub area: f64,
+    pub void_area: f64,
+    pub throat_radius: f64,
+    pub flags: u8,
+    pub mask: u8,
+}
+
+/// The branch-free part of [`face_finish`] (the same operations).
+#[inline(always)]
+pub(crate) fn face_finish_parts(b: &FaceBase, r: [f64; 3], sectors: f64, throat: f64) -> FaceParts {
+    let area = 0.5 * b.nn;
+    let raw = area - sectors;
+    let clamped = raw < 0.0;
+    let void_area = if clamped { 0.0 } else { raw };
+    // Circle of vertex i crosses the opposite side: height |n|/l_opp below R_i, then exact.
+    let l2 = [b.lw2, b.lv2, b.lu2];
+    let mut mask = 0u8;
+    for i in 0..3 {
+        mask |= u8::from(b.n2 < r[i] * r[i] * l2[i]) << i;
+    }
+    FaceParts {
+        area,
+        void_area,
+        throat_radius: throat,
+        flags: u8::from(clamped) * FACE_CLAMPED,
+        mask,
+    }
 }
 
 #[inline(never)]
@@ -498,38 +539,20 @@ fn face_finish(
     sectors: f64,
     throat: f64,
 ) -> FaceHot {
-    let area = 0.5 * b.nn;
-    let mut flags = 0u8;
-    let raw = area - sectors;
-    let void_area = if raw < 0.0 {
-        flags |= FACE_CLAMPED;
-        0.0
-    } else {
-        raw
-    };
-    // Circle of vertex i crosses the opposite side: height |n|/l_opp below R_i, then exact.
-    let l2 = [b.lw2, b.lv2, b.lu2];
-    let mut mask = 0u8;
-    for i in 0..3 {
-        if b.n2 < r[i] * r[i] * l2[i] {
-            mask |= 1 << i;
-        }
-    }
-    if mask != 0 && face_poke_exact(p(), r, mask) {
-        flags |= FACE_POKE_THROUGH;
-    }
+    let f = face_finish_parts(b, r, sectors, throat);
+    let poke = f.mask != 0 && face_poke_exact(p(), r, f.mask);
     FaceHot {
-        area,
-        void_area,
-        throat_radius: throat,
-        flags,
+        area: f.area,
+        void_area: f.void_area,
+        throat_radius: f.throat_radius,
+        flags: f.flags | (u8::from(poke) * FACE_POKE_THROUGH),
     }
 }
 
 /// Whether a candidate vertex (bit of `mask`) has its circle crossing the opposite side.
 #[cold]
 #[inline(never)]
-fn face_poke_exact(p: [Vec3; 3], r: [f64; 3], mask: u8) -> bool {
+pub(crate) fn face_poke_exact(p: [Vec3; 3], r: [f64; 3], mask: u8) -> bool {
     const OPP3: [(usize, usize); 3] = [(1, 2), (0, 2), (0, 1)];
     (0..3).any(|i| {
         let (a, b) = OPP3[i];

@@ -12,7 +12,7 @@
 //! compiler does not reassociate floating-point code, so every result keeps its bits
 //! (`tests/network_digest.rs` guards that).
 
-use super::formulas;
+use super::{formulas, CELL_INVERTED};
 use crate::geometry::delaunay::predicates;
 use crate::math::{fdlibm_atan2, Vec3};
 
@@ -101,6 +101,61 @@ pub(super) fn cell_lanes(i: &CellIn, o: &mut CellOut) {
     }
 }
 
+/// Lane results of the cell finish for one radius ([`cell_finish_lanes`]).
+pub(super) struct CellFinish {
+    pub pore_radius: [f64; CH],
+    pub volume: [f64; CH],
+    pub grain_volume: [f64; CH],
+    pub pore_volume: [f64; CH],
+    /// Flags without `CELL_POKE_THROUGH` (the poke queue decides it).
+    pub flags: [u8; CH],
+    /// Poke-through candidates ([`formulas::poke_candidates`]).
+    pub mask: [u8; CH],
+    /// Lanes the scalar finish must redo: a near-flat cell (its orientation needs the exact
+    /// predicate) or an `atan2` outside the lane domain (it needs the library).
+    pub redo: [bool; CH],
+}
+
+impl CellFinish {
+    pub fn new() -> Self {
+        CellFinish {
+            pore_radius: [0.0; CH],
+            volume: [0.0; CH],
+            grain_volume: [0.0; CH],
+            pore_volume: [0.0; CH],
+            flags: [0; CH],
+            mask: [0; CH],
+            redo: [false; CH],
+        }
+    }
+}
+
+/// The scalar cell finish of the refresh's cell pass for cells of one radius `r0`, lane-wise
+/// and branch-free: the same operations (so the same bits) wherever `redo` is false.
+#[inline(always)]
+pub(super) fn cell_finish_lanes(i: &CellIn, o: &CellOut, r0: f64, f: &mut CellFinish) {
+    for j in 0..CH {
+        let r = [r0; 4];
+        let v6 = -o.det[j];
+        let n = v6.abs();
+        f.pore_radius[j] = o.circumradius[j] - formulas::max_radius(r);
+        let lmax = o.lmax[j];
+        let l = [0, 1, 2, 3, 4, 5].map(|k| i.l[k][j]);
+        let face2 = [0, 1, 2, 3].map(|k| o.face2[k][j]);
+        let (near_flat, inverted) = formulas::inverted_float(v6, lmax);
+        let arg = o.arg[j];
+        let gv = formulas::equal_sector_volume_from_arg(arg, r0);
+        let (v, pv, clamped) = formulas::cell_volumes(n, gv);
+        f.volume[j] = v;
+        f.grain_volume[j] = gv;
+        f.pore_volume[j] = pv;
+        f.flags[j] =
+            (u8::from(inverted) * CELL_INVERTED) | formulas::overlap_flag(l, r, true) | clamped;
+        f.mask[j] = formulas::poke_candidates(n, r, face2);
+        f.redo[j] = near_flat | arg.is_nan();
+    }
+}
+
 /// Gathered vertex positions of a chunk of faces, `p[v][axis][lane]`.
 pub(super) struct FaceIn {
     pub p: [[[f64; CH]; 3]; 3],
@@ -115,6 +170,13 @@ pub(super) struct FaceOut {
     pub lv2: [f64; CH],
     pub lw2: [f64; CH],
     pub rcc: [f64; CH],
+    /// [`face_finish_lanes`]' results: area, void area, throat radius, flags without the
+    /// poke-through bit, and the poke-through candidate mask.
+    pub area: [f64; CH],
+    pub void_area: [f64; CH],
+    pub throat: [f64; CH],
+    pub flags: [u8; CH],
+    pub mask: [u8; CH],
 }
 
 impl FaceIn {
@@ -134,6 +196,11 @@ impl FaceOut {
             lv2: [0.0; CH],
             lw2: [0.0; CH],
             rcc: [0.0; CH],
+            area: [0.0; CH],
+            void_area: [0.0; CH],
+            throat: [0.0; CH],
+            flags: [0; CH],
+            mask: [0; CH],
         }
     }
 
@@ -167,6 +234,30 @@ pub(super) fn face_lanes(i: &FaceIn, o: &mut FaceOut) {
         o.lv2[j] = b.lv2;
         o.lw2[j] = b.lw2;
         o.rcc[j] = formulas::equal_circumradius(&b);
+    }
+}
+
+/// [`formulas::face_finish_equal`] for every lane of a face chunk with one radius `r`, but the
+/// exact poke-through test, which the caller runs where `mask` is nonzero. Branch-free.
+#[inline(always)]
+pub(super) fn face_finish_lanes(o: &mut FaceOut, r: f64) {
+    for j in 0..CH {
+        let b = formulas::FaceBase {
+            u: Vec3::zeros(),
+            v: Vec3::zeros(),
+            w: Vec3::zeros(),
+            n2: o.n2[j],
+            nn: o.nn[j],
+            lu2: o.lu2[j],
+            lv2: o.lv2[j],
+            lw2: o.lw2[j],
+        };
+        let f = formulas::face_finish_parts(&b, [r; 3], formulas::equal_sectors(r), o.rcc[j] - r);
+        o.area[j] = f.area;
+        o.void_area[j] = f.void_area;
+        o.throat[j] = f.throat_radius;
+        o.flags[j] = f.flags;
+        o.mask[j] = f.mask;
     }
 }
 

@@ -3,7 +3,9 @@
 //! element ([`Every`], the full refresh) or the members of a bit set (the liquid region,
 //! [`super::region`]); an element's values do not depend on which others are visited.
 
-use super::lanes::{self, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SphereQueue, CH};
+use super::lanes::{
+    self, CellFinish, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SphereQueue, CH,
+};
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
@@ -41,6 +43,9 @@ pub(super) trait Ids: Copy {
     fn id(idx: &[usize; CH], _base: usize, j: usize) -> usize {
         idx[j]
     }
+
+    /// Whether a chunk's ids are `base..base + m`, so its outputs are one contiguous run.
+    const CONTIGUOUS: bool = false;
 }
 
 /// Every element `0..n`.
@@ -49,6 +54,7 @@ pub(super) struct Every(pub usize);
 
 impl Ids for Every {
     type Iter = std::ops::Range<usize>;
+    const CONTIGUOUS: bool = true;
     #[inline(always)]
     fn iter(self) -> Self::Iter {
         0..self.0
@@ -65,6 +71,16 @@ impl Ids for Every {
     #[inline(always)]
     fn id(_idx: &[usize; CH], base: usize, j: usize) -> usize {
         base + j
+    }
+}
+
+/// Copies a chunk's lane results to its run of outputs (`dst.len()` ≤ `CH`); whole chunks by a
+/// fixed-size copy the compiler inlines, not a `memcpy` call per array.
+#[inline(always)]
+fn put<T: Copy>(dst: &mut [T], src: &[T; CH]) {
+    match <&mut [T; CH]>::try_from(&mut *dst) {
+        Ok(d) => *d = *src,
+        Err(_) => dst.copy_from_slice(&src[..dst.len()]),
     }
 }
 
@@ -86,7 +102,10 @@ pub(super) fn refresh_edges<P: Point3>(
     }
 }
 
-/// Face pass; returns the number of poke-through faces.
+/// Face pass; returns the number of poke-through faces. With `mono = Some(r)` (one radius
+/// for every grain, AVX2 build) and contiguous ids (the full refresh), a chunk is finished
+/// lane-wise ([`lanes::face_finish_lanes`]) and stored as one run; only the faces with
+/// poke-through candidates take the exact test one by one. Same bits either way.
 #[inline(always)]
 pub(super) fn refresh_faces<P: Point3, I: Ids>(
     t: &Triangulation,
@@ -94,6 +113,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
     rad: impl Fn(u32) -> f64,
     f: &mut FaceArrays,
     ids: I,
+    mono: Option<f64>,
 ) -> u32 {
     let nf = t.faces.len();
     let faces = &t.faces[..nf];
@@ -117,6 +137,23 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
             }
         }
         lanes::face_lanes(&lin, &mut lout);
+        if let (true, Some(r0)) = (I::CONTIGUOUS, mono) {
+            lanes::face_finish_lanes(&mut lout, r0);
+            let out = base..base + m;
+            put(&mut area[out.clone()], &lout.area);
+            put(&mut void_area[out.clone()], &lout.void_area);
+            put(&mut throat[out.clone()], &lout.throat);
+            let fl = &mut flags[out];
+            put(fl, &lout.flags);
+            for j in 0..m {
+                let mask = lout.mask[j];
+                if mask != 0 && formulas::face_poke_exact(gather(faces[base + j]), [r0; 3], mask) {
+                    fl[j] |= FACE_POKE_THROUGH;
+                    poke += 1;
+                }
+            }
+            continue;
+        }
         for j in 0..m {
             let i = I::id(&idx, base, j);
             let tri = faces[i];
@@ -139,7 +176,12 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
 /// [`lanes::cell_lanes`], including the one `atan2` of an equal-radii cell, then set flags, store
 /// and count per cell; then the chunk's poke-through candidates in lanes
 /// ([`lanes::poke_lanes`]). The rare exact sign of a near-flat cell and the library `atan2`
-/// outside the lane domain run out of line.
+/// outside the lane domain run out of line. With `mono` and contiguous ids, as in
+/// [`refresh_faces`], the per-cell finish runs lane-wise ([`lanes::cell_finish_lanes`]) and
+/// only the cells it cannot decide (`redo`: near-flat, or `atan2` outside the lane domain)
+/// take the scalar finish (measured on the EPYC VM: 12 % fewer instructions for the two
+/// finishes together, 0.96–0.97 of the AVX2 refresh time in paired medians, and 1–2 % slower
+/// in the baseline build, which therefore keeps the scalar finish).
 // The inputs are the pass's own (read-only tables, outputs, report, visited ids): bundling
 // them into a struct would only move the list elsewhere.
 #[allow(clippy::too_many_arguments)]
@@ -153,6 +195,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
     c: &mut CellArrays,
     rep: &mut RefreshReport,
     ids: I,
+    mono: Option<f64>,
 ) {
     let nc = t.cells.len();
     let (cells, cell_edges, cell_faces) =
@@ -164,6 +207,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
     let gather = |w: [u32; 4]| w.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (CellIn::new(), CellOut::new());
     let mut poke = PokeQueue::new();
+    let mut fin = CellFinish::new();
     let (mut it, mut idx) = (ids.iter(), [0usize; CH]);
     loop {
         let (base, m) = I::next_chunk(&mut it, &mut idx);
@@ -198,8 +242,33 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
             }
         }
         lanes::cell_lanes(&lin, &mut lout);
+        let lane_finish = match mono {
+            Some(r0) if I::CONTIGUOUS => {
+                lanes::cell_finish_lanes(&lin, &lout, r0, &mut fin);
+                let out = base..base + m;
+                put(&mut circumradius[out.clone()], &lout.circumradius);
+                put(&mut pore_radius[out.clone()], &fin.pore_radius);
+                put(&mut volume[out.clone()], &fin.volume);
+                put(&mut grain_volume[out.clone()], &fin.grain_volume);
+                put(&mut pore_volume[out.clone()], &fin.pore_volume);
+                put(&mut flags_out[out], &fin.flags);
+                Some(r0)
+            }
+            _ => None,
+        };
         for j in 0..m {
             let i = I::id(&idx, base, j);
+            if let Some(r0) = lane_finish {
+                centre[i] = [lout.centre[0][j], lout.centre[1][j], lout.centre[2][j]];
+                if !fin.redo[j] {
+                    let fl = fin.flags[j];
+                    poke.push(j, fin.mask[j], [r0; 4]);
+                    rep.inverted_cells += u32::from(fl & CELL_INVERTED != 0);
+                    rep.clamped_cells += u32::from(fl & CELL_CLAMPED != 0);
+                    rep.overlap_cells += u32::from(fl & CELL_OVERLAP != 0);
+                    continue;
+                }
+            }
             let w = cells[i];
             // Stored cells are positive in robust's sense, i.e. det < 0 in the right-handed one.
             let v6 = -lout.det[j];
