@@ -26,6 +26,39 @@ fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
     (s.pos.iter().map(|p| [p.x, p.y, p.z]).collect(), s.radius)
 }
 
+/// A network equals its copy and its saved-and-loaded self, also with a flat cell whose
+/// circumcentre is NaN (the CD packing at ε_A = 1 % has one): equality of the geometry is
+/// bitwise. And one changed bit makes it unequal.
+#[test]
+fn network_equality_is_bitwise() {
+    let (e0, radius) = load("cd_n5000_e0.csv.zst");
+    let (e1, _) = load("cd_n5000_e1.csv.zst");
+    let mut net = PoreNetwork::build(&e0, &radius).expect("triangulates");
+    net.refresh(&e1, &radius).unwrap();
+    let nan = net
+        .cells()
+        .circumcentre
+        .iter()
+        .flatten()
+        .filter(|x| x.is_nan())
+        .count();
+    assert!(nan > 0, "the case needs a NaN circumcentre");
+    assert!(net == net.clone());
+    let cfg = bincode::config::standard();
+    let bytes = bincode::serde::encode_to_vec(&net, cfg).unwrap();
+    let (back, _): (PoreNetwork, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+    assert!(back == net, "a reloaded network equals the saved one");
+    // One grain moved by one ulp in x.
+    let mut other = net.clone();
+    let mut moved = e1.clone();
+    moved[7][0] = f64::from_bits(moved[7][0].to_bits() ^ 1);
+    other.refresh(&moved, &radius).unwrap();
+    assert!(
+        other != net,
+        "a grain moved by one ulp must change the network"
+    );
+}
+
 #[test]
 fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let (e0, radius) = load("cd_n5000_e0.csv.zst");
@@ -35,9 +68,9 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let (mut a, mut b) = (built.clone(), built.clone());
     a.refresh(&e1, &radius).unwrap();
     b.refresh_region(&e1, &radius).unwrap();
-    // (Compared as bytes: a flat cell's circumcentre is NaN, which `==` never equals.)
+    // Bitwise equality (`network_equality_is_bitwise`), and the same bytes.
     assert!(
-        bytes(&a) == bytes(&b),
+        a == b && bytes(&a) == bytes(&b),
         "region refresh without walls differs from the full refresh"
     );
     assert_eq!(b.region_size().cells as usize, built.topology().num_cells());

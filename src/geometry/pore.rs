@@ -143,8 +143,8 @@ impl WallExclusion {
     }
 }
 
-/// Per-cell arrays (indexed by cell id).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Per-cell arrays (indexed by cell id). Equality is bitwise (see [`same_bits`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CellArrays {
     /// Tet volume |V_tet|.
     pub volume: Vec<f64>,
@@ -162,8 +162,8 @@ pub struct CellArrays {
     pub eligible: Vec<bool>,
 }
 
-/// Per-face arrays (indexed by face id).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Per-face arrays (indexed by face id). Equality is bitwise (see [`same_bits`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FaceArrays {
     pub area: Vec<f64>,
     pub void_area: Vec<f64>,
@@ -173,14 +173,83 @@ pub struct FaceArrays {
     pub eligible: Vec<bool>,
 }
 
-/// Per-edge arrays (indexed by edge id).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Per-edge arrays (indexed by edge id). Equality is bitwise (see [`same_bits`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EdgeArrays {
     /// Centre distance |P_i − P_j|.
     pub length: Vec<f64>,
     /// Surface gap |P_i − P_j| − R_i − R_j (negative: overlap).
     pub gap: Vec<f64>,
     pub eligible: Vec<bool>,
+}
+
+/// Whether two value arrays hold the same bits: the equality of the geometry arrays, so that a
+/// network equals its copy (and a saved and reloaded one) also where a flat cell's
+/// circumcentre is NaN, which `==` on `f64` never equals. It also tells 0.0 from −0.0: state
+/// identity in the sense of the determinism contract, not numerical equality.
+pub fn same_bits<const N: usize>(a: &[[f64; N]], b: &[[f64; N]]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// [`same_bits`] for plain value arrays.
+fn same_values(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+impl PartialEq for CellArrays {
+    fn eq(&self, o: &Self) -> bool {
+        // Destructured so that a new field cannot be left out of the comparison.
+        let CellArrays {
+            volume,
+            grain_volume,
+            pore_volume,
+            circumcentre,
+            circumradius,
+            pore_radius,
+            flags,
+            eligible,
+        } = self;
+        same_values(volume, &o.volume)
+            && same_values(grain_volume, &o.grain_volume)
+            && same_values(pore_volume, &o.pore_volume)
+            && same_bits(circumcentre, &o.circumcentre)
+            && same_values(circumradius, &o.circumradius)
+            && same_values(pore_radius, &o.pore_radius)
+            && *flags == o.flags
+            && *eligible == o.eligible
+    }
+}
+
+impl PartialEq for FaceArrays {
+    fn eq(&self, o: &Self) -> bool {
+        let FaceArrays {
+            area,
+            void_area,
+            throat_radius,
+            flags,
+            eligible,
+        } = self;
+        same_values(area, &o.area)
+            && same_values(void_area, &o.void_area)
+            && same_values(throat_radius, &o.throat_radius)
+            && *flags == o.flags
+            && *eligible == o.eligible
+    }
+}
+
+impl PartialEq for EdgeArrays {
+    fn eq(&self, o: &Self) -> bool {
+        let EdgeArrays {
+            length,
+            gap,
+            eligible,
+        } = self;
+        same_values(length, &o.length) && same_values(gap, &o.gap) && *eligible == o.eligible
+    }
 }
 
 /// Counters of the last refresh.
