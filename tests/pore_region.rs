@@ -26,6 +26,44 @@ fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
     (s.pos.iter().map(|p| [p.x, p.y, p.z]).collect(), s.radius)
 }
 
+/// The step's liquid stage (eligibility for the world's walls, then the region refresh)
+/// allocates nothing once its scratch has room, also when a wall moves and grains cross the
+/// exclusion distance.
+#[test]
+fn liquid_stage_allocates_nothing_per_step() {
+    let (mut w, p, mut ws) = common::setup(common::SMALL_POUR);
+    common::advance(&mut w, &p, &mut ws, 140);
+    w.pores = Some(PoreNetwork::build(&w.particles.pos, &w.particles.radius).unwrap());
+    let side = w
+        .walls
+        .iter()
+        .position(|wl| wl.name == "x_min")
+        .expect("box walls");
+    let mut planes = Vec::new();
+    wetgran::step::liquid::update(&mut w, &p, &mut planes).unwrap();
+    let first = w.pores.as_ref().unwrap().vertex_eligible().to_vec();
+    let before = common::allocations();
+    for _ in 0..5 {
+        w.walls[side].offset += 0.1;
+        wetgran::step::liquid::update(&mut w, &p, &mut planes).unwrap();
+    }
+    let allocs = common::allocations() - before;
+    let changed = w
+        .pores
+        .as_ref()
+        .unwrap()
+        .vertex_eligible()
+        .iter()
+        .zip(&first)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > 0,
+        "the wall must move grains across the exclusion distance"
+    );
+    assert_eq!(allocs, 0, "the liquid stage allocated");
+}
+
 /// A network equals its copy and its saved-and-loaded self, also with a flat cell whose
 /// circumcentre is NaN (the CD packing at ε_A = 1 % has one): equality of the geometry is
 /// bitwise. And one changed bit makes it unequal.

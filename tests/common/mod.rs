@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 use wetgran::params::Params;
 use wetgran::scenario::{build_world, Scenario};
 use wetgran::step::{step, Workspace};
@@ -118,13 +118,17 @@ wall_exclusion_radii = 0.0
 /// An allocator that counts allocations, for tests that prove a hot path allocates nothing.
 /// A test binary installs it with
 /// `#[global_allocator] static GLOBAL: common::Counting = common::Counting;` and reads
-/// [`allocations`] around the code under test (other tests of the binary run in parallel, so
-/// keep such a check in a binary, or a test, where nothing else allocates meanwhile).
+/// [`allocations`] around the code under test. The count is per thread: the other tests of
+/// the binary, which the harness runs in parallel threads, do not enter it.
 pub struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Const-initialized and without a destructor: touching it never allocates.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // `try_with`: a thread being torn down may still allocate.
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -132,7 +136,7 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
-/// Allocations so far through [`Counting`].
+/// Allocations so far through [`Counting`] on this thread.
 pub fn allocations() -> usize {
-    ALLOCS.load(Ordering::Relaxed)
+    ALLOCS.with(Cell::get)
 }
