@@ -344,21 +344,17 @@ fn time_region(c: &mut RefreshCase, reps: usize) {
     // Plane 5 is the top wall, −z = −hi: lower it by 0.05.
     shifted[5].offset += 0.05;
     let wb = walls_around(&c.built);
-    let elig = |c: &RefreshCase| c.net.vertex_eligible().to_vec();
     region_step(c, &moved, &wm);
-    let before = elig(c);
+    let before = c.net.vertex_eligible().to_vec();
+    // Grains whose eligibility differs from `before`.
+    let changed = |c: &RefreshCase| {
+        let now = c.net.vertex_eligible();
+        before.iter().zip(now).filter(|(a, b)| a != b).count()
+    };
     region_step(c, &moved, &shifted);
-    let few = before
-        .iter()
-        .zip(elig(c))
-        .filter(|(a, b)| **a != *b)
-        .count();
+    let few = changed(c);
     region_step(c, &moved, &wb);
-    let many = before
-        .iter()
-        .zip(elig(c))
-        .filter(|(a, b)| **a != *b)
-        .count();
+    let many = changed(c);
     let mut times: [Vec<f64>; 4] = Default::default();
     region_step(c, &moved, &wm);
     let mut timed = |k: usize, c: &mut RefreshCase, w: Option<&[WallPlane]>| {

@@ -187,16 +187,7 @@ pub struct EdgeArrays {
 /// network equals its copy (and a saved and reloaded one) also where a flat cell's
 /// circumcentre is NaN, which `==` on `f64` never equals. It also tells 0.0 from −0.0: state
 /// identity in the sense of the determinism contract, not numerical equality.
-pub fn same_bits<const N: usize>(a: &[[f64; N]], b: &[[f64; N]]) -> bool {
-    a.len() == b.len()
-        && a.iter()
-            .flatten()
-            .zip(b.iter().flatten())
-            .all(|(x, y)| x.to_bits() == y.to_bits())
-}
-
-/// [`same_bits`] for plain value arrays.
-fn same_values(a: &[f64], b: &[f64]) -> bool {
+pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
@@ -213,12 +204,12 @@ impl PartialEq for CellArrays {
             flags,
             eligible,
         } = self;
-        same_values(volume, &o.volume)
-            && same_values(grain_volume, &o.grain_volume)
-            && same_values(pore_volume, &o.pore_volume)
-            && same_bits(circumcentre, &o.circumcentre)
-            && same_values(circumradius, &o.circumradius)
-            && same_values(pore_radius, &o.pore_radius)
+        same_bits(volume, &o.volume)
+            && same_bits(grain_volume, &o.grain_volume)
+            && same_bits(pore_volume, &o.pore_volume)
+            && same_bits(circumcentre.as_flattened(), o.circumcentre.as_flattened())
+            && same_bits(circumradius, &o.circumradius)
+            && same_bits(pore_radius, &o.pore_radius)
             && *flags == o.flags
             && *eligible == o.eligible
     }
@@ -233,9 +224,9 @@ impl PartialEq for FaceArrays {
             flags,
             eligible,
         } = self;
-        same_values(area, &o.area)
-            && same_values(void_area, &o.void_area)
-            && same_values(throat_radius, &o.throat_radius)
+        same_bits(area, &o.area)
+            && same_bits(void_area, &o.void_area)
+            && same_bits(throat_radius, &o.throat_radius)
             && *flags == o.flags
             && *eligible == o.eligible
     }
@@ -248,7 +239,7 @@ impl PartialEq for EdgeArrays {
             gap,
             eligible,
         } = self;
-        same_values(length, &o.length) && same_values(gap, &o.gap) && *eligible == o.eligible
+        same_bits(length, &o.length) && same_bits(gap, &o.gap) && *eligible == o.eligible
     }
 }
 
@@ -371,7 +362,7 @@ impl TryFrom<SavedNetwork> for PoreNetwork {
         if t.faces.iter().flatten().any(|&v| v as usize >= nv) {
             return bad("face vertex");
         }
-        let (mut cells, mut faces, mut edges) = (s.cells, s.faces, s.edges);
+        let (cells, faces, edges) = (s.cells, s.faces, s.edges);
         let lengths = [
             (cells.eligible.len(), nc),
             (faces.eligible.len(), t.num_faces()),
@@ -381,15 +372,7 @@ impl TryFrom<SavedNetwork> for PoreNetwork {
         if lengths.iter().any(|&(a, b)| a != b) {
             return bad("element array length");
         }
-        // The eligibility flags are recomputed with the region: the same values as saved.
-        let mut region = Region::default();
-        let el = Eligible {
-            cells: &mut cells.eligible,
-            faces: &mut faces.eligible,
-            edges: &mut edges.eligible,
-        };
-        region.rebuild(&s.topo, &s.vertex_eligible, el);
-        Ok(PoreNetwork {
+        let mut net = PoreNetwork {
             topo: s.topo,
             face_far: s.face_far,
             cells,
@@ -397,8 +380,11 @@ impl TryFrom<SavedNetwork> for PoreNetwork {
             edges,
             vertex_eligible: s.vertex_eligible,
             last: s.last,
-            region,
-        })
+            region: Region::default(),
+        };
+        // The eligibility flags are recomputed with the region: the same values as saved.
+        net.rebuild_region();
+        Ok(net)
     }
 }
 
@@ -475,14 +461,25 @@ impl PoreNetwork {
             last: RefreshReport::default(),
             region: Region::default(),
         };
-        let el = Eligible {
-            cells: &mut net.cells.eligible,
-            faces: &mut net.faces.eligible,
-            edges: &mut net.edges.eligible,
-        };
-        net.region.rebuild(&net.topo, &net.vertex_eligible, el);
+        net.rebuild_region();
         net.refresh(pos, radius)?;
         Ok(net)
+    }
+
+    /// The region and the element eligibility flags, recomputed from the vertex eligibility.
+    fn rebuild_region(&mut self) {
+        let (region, t, ve, el) = self.region_parts();
+        region.rebuild(t, ve, el);
+    }
+
+    /// The region and what its walks read and write, borrowed apart.
+    fn region_parts(&mut self) -> (&mut Region, &Triangulation, &[bool], Eligible<'_>) {
+        let el = Eligible {
+            cells: &mut self.cells.eligible,
+            faces: &mut self.faces.eligible,
+            edges: &mut self.edges.eligible,
+        };
+        (&mut self.region, &self.topo, &self.vertex_eligible, el)
     }
 
     /// Triangulates `pos` and builds the network: the usual entry point.
@@ -631,7 +628,7 @@ impl PoreNetwork {
     }
 
     /// One radius for every grain (the common monodisperse case): the passes read it as a
-    /// constant instead of gathering it per vertex, and with `lane_finish` (the AVX2 build)
+    /// constant instead of gathering it per vertex, and with `avx2` (the AVX2 build)
     /// the full refresh also finishes its faces and cells lane-wise for that radius
     /// ([`lanes::face_finish_lanes`], [`lanes::cell_finish_lanes`]). Same values, so the same
     /// bits.
@@ -641,12 +638,12 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
         region: bool,
-        lane_finish: bool,
+        avx2: bool,
     ) -> RefreshReport {
         match radius.first() {
             Some(&r0) if radius.iter().all(|&r| r == r0) => {
-                let mono = if lane_finish { Some(r0) } else { None };
-                self.refresh_scope(pos, move |_| r0, mono, region)
+                let lane_finish = if avx2 { Some(r0) } else { None };
+                self.refresh_scope(pos, move |_| r0, lane_finish, region)
             }
             _ => self.refresh_scope(pos, |v| radius[v as usize], None, region),
         }
@@ -658,7 +655,7 @@ impl PoreNetwork {
         &mut self,
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
-        mono: Option<f64>,
+        lane_finish: Option<f64>,
         region: bool,
     ) -> RefreshReport {
         let t = &self.topo;
@@ -668,7 +665,7 @@ impl PoreNetwork {
             let rep = self.refresh_passes(
                 pos,
                 rad,
-                mono,
+                lane_finish,
                 [
                     Marked(&r.cells),
                     Marked(&r.faces),
@@ -679,7 +676,12 @@ impl PoreNetwork {
             self.region = r;
             rep
         } else {
-            self.refresh_passes(pos, rad, mono, [Every(nc), Every(nf), Every(ne), Every(nf)])
+            self.refresh_passes(
+                pos,
+                rad,
+                lane_finish,
+                [Every(nc), Every(nf), Every(ne), Every(nf)],
+            )
         }
     }
 
@@ -693,13 +695,20 @@ impl PoreNetwork {
         &mut self,
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
-        mono: Option<f64>,
+        lane_finish: Option<f64>,
         [cells, faces, edges, delaunay]: [I; 4],
     ) -> RefreshReport {
         let t = &self.topo;
         passes::refresh_edges(t, pos, rad, &mut self.edges, edges);
         let mut rep = RefreshReport {
-            poke_through_faces: passes::refresh_faces(t, pos, rad, &mut self.faces, faces, mono),
+            poke_through_faces: passes::refresh_faces(
+                t,
+                pos,
+                rad,
+                &mut self.faces,
+                faces,
+                lane_finish,
+            ),
             ..RefreshReport::default()
         };
         passes::refresh_cells(
@@ -711,7 +720,7 @@ impl PoreNetwork {
             &mut self.cells,
             &mut rep,
             cells,
-            mono,
+            lane_finish,
         );
         rep.non_delaunay_faces = passes::count_non_delaunay(
             t,
@@ -760,16 +769,11 @@ impl PoreNetwork {
         // steps of a run no grain crosses the exclusion distance and nothing else is redone;
         // when a few do, only the elements around them; when many do (the first walls),
         // everything.
-        let (t, ve) = (&self.topo, &self.vertex_eligible);
-        let el = Eligible {
-            cells: &mut self.cells.eligible,
-            faces: &mut self.faces.eligible,
-            edges: &mut self.edges.eligible,
-        };
+        let (region, t, ve, el) = self.region_parts();
         if changed.len() * 16 > ve.len() {
-            self.region.rebuild(t, ve, el);
+            region.rebuild(t, ve, el);
         } else if !changed.is_empty() {
-            self.region.update(t, ve, el, &changed);
+            region.update(t, ve, el, &changed);
         }
         changed.clear();
         self.region.changed = changed;

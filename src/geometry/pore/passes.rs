@@ -102,8 +102,8 @@ pub(super) fn refresh_edges<P: Point3>(
     }
 }
 
-/// Face pass; returns the number of poke-through faces. With `mono = Some(r)` (one radius
-/// for every grain, AVX2 build) and contiguous ids (the full refresh), a chunk is finished
+/// Face pass; returns the number of poke-through faces. With `lane_finish = Some(r)` (one
+/// radius r for every grain, AVX2 build) and contiguous ids (the full refresh), a chunk is finished
 /// lane-wise ([`lanes::face_finish_lanes`]) and stored as one run; only the faces with
 /// poke-through candidates take the exact test one by one. Same bits either way.
 #[inline(always)]
@@ -113,7 +113,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
     rad: impl Fn(u32) -> f64,
     f: &mut FaceArrays,
     ids: I,
-    mono: Option<f64>,
+    lane_finish: Option<f64>,
 ) -> u32 {
     let nf = t.faces.len();
     let faces = &t.faces[..nf];
@@ -137,7 +137,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
             }
         }
         lanes::face_lanes(&lin, &mut lout);
-        if let (true, Some(r0)) = (I::CONTIGUOUS, mono) {
+        if let (true, Some(r0)) = (I::CONTIGUOUS, lane_finish) {
             lanes::face_finish_lanes(&mut lout, r0);
             let out = base..base + m;
             put(&mut area[out.clone()], &lout.area);
@@ -176,7 +176,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
 /// [`lanes::cell_lanes`], including the one `atan2` of an equal-radii cell, then set flags, store
 /// and count per cell; then the chunk's poke-through candidates in lanes
 /// ([`lanes::poke_lanes`]). The rare exact sign of a near-flat cell and the library `atan2`
-/// outside the lane domain run out of line. With `mono` and contiguous ids, as in
+/// outside the lane domain run out of line. With `lane_finish` and contiguous ids, as in
 /// [`refresh_faces`], the per-cell finish runs lane-wise ([`lanes::cell_finish_lanes`]) and
 /// only the cells it cannot decide (`redo`: near-flat, or `atan2` outside the lane domain)
 /// take the scalar finish (measured on the EPYC VM: 12 % fewer instructions for the two
@@ -195,7 +195,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
     c: &mut CellArrays,
     rep: &mut RefreshReport,
     ids: I,
-    mono: Option<f64>,
+    lane_finish: Option<f64>,
 ) {
     let nc = t.cells.len();
     let (cells, cell_edges, cell_faces) =
@@ -242,7 +242,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
             }
         }
         lanes::cell_lanes(&lin, &mut lout);
-        let lane_finish = match mono {
+        let lane_radius = match lane_finish {
             Some(r0) if I::CONTIGUOUS => {
                 lanes::cell_finish_lanes(&lin, &lout, r0, &mut fin);
                 let out = base..base + m;
@@ -258,7 +258,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
         };
         for j in 0..m {
             let i = I::id(&idx, base, j);
-            if let Some(r0) = lane_finish {
+            if let Some(r0) = lane_radius {
                 centre[i] = [lout.centre[0][j], lout.centre[1][j], lout.centre[2][j]];
                 if !fin.redo[j] {
                     let fl = fin.flags[j];
