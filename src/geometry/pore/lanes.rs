@@ -19,8 +19,6 @@ use crate::math::{fdlibm_atan2, Vec3};
 /// Cells per chunk: the cell lane arrays (≈ 9 kB) stay in L1 (the poke queue adds ≈ 14 kB,
 /// the sphere queue ≈ 4 kB).
 pub(super) const CH: usize = 32;
-// Queue entries hold a chunk lane as u8.
-const _: () = assert!(CH <= 256);
 
 /// Gathered inputs of a chunk, one lane per cell.
 pub(super) struct CellIn {
@@ -270,43 +268,87 @@ pub(super) const PQ: usize = 4 * CH;
 /// 14 % of a refresh of a real packing, most of it mispredicted branches. In lanes it is the
 /// branch-free form [`formulas::point_triangle_distance_select`], same bits.
 pub(super) struct PokeQueue {
-    /// Chunk lane of the cell and its vertex slot, per queued test.
-    pub cell: [u8; PQ],
-    pub vertex: [u8; PQ],
-    /// The vertex's radius.
-    pub r: [f64; PQ],
+    /// Per queued test, the chunk lane of its cell and its vertex slot, packed as
+    /// `lane << 2 | slot`; 4 spare entries so a push can store four at once.
+    entry: [u8; PQ + 4],
+    /// The radii of each chunk lane's four vertices.
+    radii: [[f64; 4]; CH],
     pub len: usize,
     /// Gathered positions: `p[0]` the vertex, `p[1..4]` its opposite triangle.
     p: [[[f64; PQ]; 3]; 4],
+    /// The vertex's radius.
+    r: [f64; PQ],
     /// Whether the distance is below the radius.
     pub hit: [bool; PQ],
 }
 
+// An entry holds `lane << 2 | slot` in a u8.
+const _: () = assert!(4 * CH <= 256);
+
 impl PokeQueue {
     pub fn new() -> Self {
         PokeQueue {
-            cell: [0; PQ],
-            vertex: [0; PQ],
-            r: [0.0; PQ],
+            entry: [0; PQ + 4],
+            radii: [[0.0; 4]; CH],
             len: 0,
             p: [[[0.0; PQ]; 3]; 4],
+            r: [0.0; PQ],
             hit: [false; PQ],
         }
     }
 
-    /// Queues the candidate vertices (bits of `mask`) of chunk lane `j` with radii `r`,
-    /// without a branch per bit.
+    /// Queues the candidate vertices (bits of `mask`) of chunk lane `j` with radii `r`: one
+    /// 4-byte store of the compacted entries and one add to `len`, with no branch and no
+    /// store per bit (a store per slot with `len` updated between them was ≈ 2 % of the
+    /// refresh: paired medians 0.979–0.982 on the EPYC VM).
     #[inline(always)]
     pub fn push(&mut self, j: usize, mask: u8, r: [f64; 4]) {
-        for (v, &rv) in r.iter().enumerate() {
-            // `len` < PQ here: at most 4 pushes per lane and CH lanes per chunk.
-            let k = self.len.min(PQ - 1);
-            self.cell[k] = j as u8;
-            self.vertex[k] = v as u8;
-            self.r[k] = rv;
-            self.len += usize::from(mask & (1 << v) != 0);
-        }
+        let m = usize::from(mask & 15);
+        self.radii[j] = r;
+        // `len` ≤ 4 j ≤ PQ − 4 here (at most 4 entries per lane), so `min` never binds; it
+        // only spares the bounds check.
+        let k = self.len.min(PQ);
+        let lane = ((j as u32) << 2) * 0x0101_0101;
+        let e = u32::from_le_bytes(CANDIDATE_SLOTS[m]) | lane;
+        self.entry[k..k + 4].copy_from_slice(&e.to_le_bytes());
+        self.len += usize::from(CANDIDATE_COUNT[m]);
     }
+
+    /// The chunk lane of queued test `k`.
+    #[inline(always)]
+    pub fn cell(&self, k: usize) -> usize {
+        usize::from(self.entry[k] >> 2)
+    }
+}
+
+/// The set bits of each 4-bit candidate mask, low to high, padded with slot 0.
+const CANDIDATE_SLOTS: [[u8; 4]; 16] = candidate_slots();
+/// The number of set bits of each 4-bit mask.
+const CANDIDATE_COUNT: [u8; 16] = {
+    let mut c = [0u8; 16];
+    let mut m = 0;
+    while m < 16 {
+        c[m] = (m as u32).count_ones() as u8;
+        m += 1;
+    }
+    c
+};
+
+const fn candidate_slots() -> [[u8; 4]; 16] {
+    let mut t = [[0u8; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut v, mut n) = (0, 0);
+        while v < 4 {
+            if m & (1 << v) != 0 {
+                t[m][n] = v as u8;
+                n += 1;
+            }
+            v += 1;
+        }
+        m += 1;
+    }
+    t
 }
 
 /// Slots of the triangle opposite each slot (as `formulas`' `OPP`).
@@ -317,7 +359,8 @@ const OPP: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
 pub(super) fn poke_lanes(cells: &CellIn, q: &mut PokeQueue) {
     let n = q.len;
     for k in 0..n {
-        let (j, v) = (usize::from(q.cell[k]), usize::from(q.vertex[k]));
+        let (j, v) = (q.cell(k), usize::from(q.entry[k] & 3));
+        q.r[k] = q.radii[j][v];
         let o = OPP[v];
         for (s, slot) in [v, o[0], o[1], o[2]].into_iter().enumerate() {
             for axis in 0..3 {
@@ -491,7 +534,7 @@ mod tests {
             poke_lanes(&cells, &mut q);
             let mut lane_hit = [false; CH];
             for k in 0..q.len {
-                lane_hit[usize::from(q.cell[k])] |= q.hit[k];
+                lane_hit[q.cell(k)] |= q.hit[k];
             }
             for j in 0..CH {
                 let want = masks[j] != 0 && formulas::poke_exact(pts[j], radii[j], masks[j]);

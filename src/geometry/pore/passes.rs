@@ -303,7 +303,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
         // radius to its opposite triangle), one lane per candidate.
         lanes::poke_lanes(&lin, &mut poke);
         for k in 0..poke.len {
-            let i = I::id(&idx, base, usize::from(poke.cell[k]));
+            let i = I::id(&idx, base, poke.cell(k));
             let was = flags_out[i];
             let now = was | if poke.hit[k] { CELL_POKE_THROUGH } else { 0 };
             flags_out[i] = now;
