@@ -173,6 +173,18 @@ pub fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
+/// [`point_segment_distance`] without a branch (the same operations, so the same bits): for a
+/// loop over lanes of queued tests ([`super::lanes::face_poke_lanes`]). A zero-length segment's
+/// division gives ∞ or NaN, which the select does not read.
+#[inline(always)]
+pub(crate) fn point_segment_distance_select(p: Vec3, a: Vec3, b: Vec3) -> f64 {
+    let ab = b - a;
+    let l2 = ab.dot(&ab);
+    let t = ((p - a).dot(&ab) / l2).clamp(0.0, 1.0);
+    let t = if l2 > 0.0 { t } else { 0.0 };
+    (p - (a + ab * t)).norm()
+}
+
 /// Circumcentre of the tet (a, b, c, d) and 6 × its signed volume in the right-handed sense,
 /// (b−a)·((c−a)×(d−a)). A flat tet gives a non-finite centre.
 #[inline]

@@ -314,6 +314,17 @@ impl PokeQueue {
         self.len += usize::from(CANDIDATE_COUNT[m]);
     }
 
+    /// [`PokeQueue::push`] without the radii (the caller's lanes know them).
+    #[inline(always)]
+    pub fn push_slots(&mut self, j: usize, mask: u8) {
+        let m = usize::from(mask & 15);
+        let k = self.len.min(PQ);
+        let lane = ((j as u32) << 2) * 0x0101_0101;
+        let e = u32::from_le_bytes(CANDIDATE_SLOTS[m]) | lane;
+        self.entry[k..k + 4].copy_from_slice(&e.to_le_bytes());
+        self.len += usize::from(CANDIDATE_COUNT[m]);
+    }
+
     /// The chunk lane of queued test `k`.
     #[inline(always)]
     pub fn cell(&self, k: usize) -> usize {
@@ -375,6 +386,33 @@ pub(super) fn poke_lanes(cells: &CellIn, q: &mut PokeQueue) {
         let pt = |s: usize| Vec3::new(q.p[s][0][k], q.p[s][1][k], q.p[s][2][k]);
         let d = formulas::point_triangle_distance_select(pt(0), pt(1), pt(2), pt(3));
         q.hit[k] = d < q.r[k];
+    }
+}
+
+/// Slots of the side opposite each slot of a face (as `formulas::face_poke_exact`).
+const OPP3: [[usize; 2]; 3] = [[1, 2], [0, 2], [0, 1]];
+
+/// Runs the queued face tests of `q` (a vertex slot of a face lane whose circle, of radius `r`,
+/// may cross the opposite side; [`PokeQueue::push_slots`]) on the chunk's gathered positions
+/// `faces` and leaves the answers in `q.hit`: the decision of [`formulas::face_poke_exact`]
+/// per candidate, branch-free ([`formulas::point_segment_distance_select`]).
+#[inline(always)]
+pub(super) fn face_poke_lanes(faces: &FaceIn, q: &mut PokeQueue, r: f64) {
+    let n = q.len;
+    for k in 0..n {
+        let (j, v) = (q.cell(k), usize::from(q.entry[k] & 3));
+        let o = OPP3[v.min(2)];
+        for (s, slot) in [v.min(2), o[0], o[1]].into_iter().enumerate() {
+            for axis in 0..3 {
+                q.p[s][axis][k] = faces.p[slot][axis][j];
+            }
+        }
+    }
+    let end = ((n + 7) & !7).min(PQ);
+    for k in 0..end {
+        let pt = |s: usize| Vec3::new(q.p[s][0][k], q.p[s][1][k], q.p[s][2][k]);
+        let d = formulas::point_segment_distance_select(pt(0), pt(1), pt(2));
+        q.hit[k] = d < r;
     }
 }
 
@@ -504,6 +542,68 @@ mod tests {
             }
         }
         assert!(regions.iter().all(|&n| n > 500), "{regions:?}");
+    }
+
+    /// The branch-free point–segment distance has the bits of the branchy one, also on
+    /// zero-length segments and with the foot at either end or inside.
+    #[test]
+    fn select_segment_distance_is_bitwise() {
+        let mut u = crate::math::test_uniform(0x9E37_79B9_7F4A_7C15);
+        let mut v3 = |s: f64| Vec3::new((u() - 0.5) * s, (u() - 0.5) * s, (u() - 0.5) * s);
+        let (mut inside, mut ends) = (0, 0);
+        for k in 0..100_000 {
+            let (p, a) = (v3(3.0), v3(2.0));
+            let b = if k % 10 == 0 { a } else { v3(2.0) };
+            let want = formulas::point_segment_distance(p, a, b);
+            let got = formulas::point_segment_distance_select(p, a, b);
+            assert!(same(want, got), "case {k}: {want:e} vs {got:e}");
+            let t = (p - a).dot(&(b - a)) / (b - a).norm_squared();
+            if t > 0.0 && t < 1.0 {
+                inside += 1;
+            } else {
+                ends += 1;
+            }
+        }
+        assert!(inside > 10_000 && ends > 10_000, "{inside} {ends}");
+    }
+
+    /// The queued face test gives `formulas::face_poke_exact`'s decision for every face.
+    #[test]
+    fn face_poke_lanes_match_face_poke_exact() {
+        let mut u = crate::math::test_uniform(0xD1B5_4A32_D192_ED03);
+        let mut faces = FaceIn::new();
+        let mut q = PokeQueue::new();
+        let mut hits = 0;
+        for round in 0..300 {
+            let r = 0.4 + u();
+            let mut pts = [[Vec3::zeros(); 3]; CH];
+            let mut masks = [0u8; CH];
+            for j in 0..CH {
+                for (v, pt) in pts[j].iter_mut().enumerate() {
+                    let p = Vec3::new(2.0 * u(), 2.0 * u(), 0.1 * u());
+                    *pt = p;
+                    for axis in 0..3 {
+                        faces.p[v][axis][j] = p[axis];
+                    }
+                }
+                masks[j] = (u() * 8.0) as u8;
+                if masks[j] != 0 {
+                    q.push_slots(j, masks[j]);
+                }
+            }
+            face_poke_lanes(&faces, &mut q, r);
+            let mut lane_hit = [false; CH];
+            for k in 0..q.len {
+                lane_hit[q.cell(k)] |= q.hit[k];
+            }
+            for j in 0..CH {
+                let want = masks[j] != 0 && formulas::face_poke_exact(pts[j], [r; 3], masks[j]);
+                assert_eq!(lane_hit[j], want, "round {round}, lane {j}");
+                hits += u32::from(want);
+            }
+            q.len = 0;
+        }
+        assert!(hits > 1000 && hits < 300 * CH as u32 - 1000, "{hits}");
     }
 
     /// The queued lane test gives `formulas::poke_exact`'s decision for every candidate.

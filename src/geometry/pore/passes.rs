@@ -104,8 +104,8 @@ pub(super) fn refresh_edges<P: Point3>(
 
 /// Face pass; returns the number of poke-through faces. With `lane_finish = Some(r)` (one
 /// radius r for every grain, AVX2 build) and contiguous ids (the full refresh), a chunk is finished
-/// lane-wise ([`lanes::face_finish_lanes`]) and stored as one run; only the faces with
-/// poke-through candidates take the exact test one by one. Same bits either way.
+/// lane-wise ([`lanes::face_finish_lanes`]) and stored as one run, and the poke-through
+/// candidates take the exact test in lanes ([`lanes::face_poke_lanes`]). Same bits either way.
 #[inline(always)]
 pub(super) fn refresh_faces<P: Point3, I: Ids>(
     t: &Triangulation,
@@ -121,6 +121,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
     let (throat, flags) = (&mut f.throat_radius[..nf], &mut f.flags[..nf]);
     let gather = |tri: [u32; 3]| tri.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (FaceIn::new(), FaceOut::new());
+    let mut pq = PokeQueue::new();
     let mut poke = 0;
     let (mut it, mut idx) = (ids.iter(), [0usize; CH]);
     loop {
@@ -145,13 +146,26 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
             put(&mut throat[out.clone()], &lout.throat);
             let fl = &mut flags[out];
             put(fl, &lout.flags);
+            // Candidates are rare (≈ 2 000 of 61 000 faces on the CD packing, all in the wall
+            // layers): queued and tested together in lanes, from the chunk's gathered
+            // positions (paired medians 0.986–0.991 of the AVX2 refresh against one
+            // `face_poke_exact` call per face with candidates).
             for j in 0..m {
-                let mask = lout.mask[j];
-                if mask != 0 && formulas::face_poke_exact(gather(faces[base + j]), [r0; 3], mask) {
-                    fl[j] |= FACE_POKE_THROUGH;
-                    poke += 1;
+                if lout.mask[j] != 0 {
+                    pq.push_slots(j, lout.mask[j]);
                 }
             }
+            if pq.len > 0 {
+                lanes::face_poke_lanes(&lin, &mut pq, r0);
+            }
+            for k in 0..pq.len {
+                let j = pq.cell(k);
+                let was = fl[j];
+                let now = was | if pq.hit[k] { FACE_POKE_THROUGH } else { 0 };
+                fl[j] = now;
+                poke += u32::from(now != was);
+            }
+            pq.len = 0;
             continue;
         }
         for j in 0..m {
