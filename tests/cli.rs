@@ -159,6 +159,26 @@ fn errors_are_one_line_and_non_zero() {
     assert!(err.contains("coloured") && err.contains("random"), "{err}");
 }
 
+/// An error that quotes its cause prints it once (anyhow's chain would repeat it), and
+/// `network` reports a bad --out before any work.
+#[test]
+fn a_quoted_cause_is_printed_once() {
+    let dir = temp_dir("cli-cause");
+    let csv = dir.join("s.csv");
+    std::fs::write(&csv, "x,y,z,r\n0,0,0,1\n3,0,0,1\n0,3,0,1\n0,0,3,1\n").unwrap();
+    let file = dir.join("a_file");
+    std::fs::write(&file, b"").unwrap();
+    let (ok, _, err) = wetgran(&[
+        "network",
+        "--spheres",
+        csv.to_str().unwrap(),
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    assert_eq!(err.matches("File exists").count(), 1, "{err}");
+}
+
 /// `run --from PACKING` starts from the packing's grains, contacts and wall positions (here the
 /// end of one run continues under the same scenario: its step-0 state holds the packing's
 /// positions exactly), and a packing with other walls is refused with a one-line error.

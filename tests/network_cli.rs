@@ -236,7 +236,10 @@ fn bad_files_name_file_and_line() {
     assert!(e.contains("in.csv:3:") && e.contains("-0.5"), "{e}");
 
     let e = error_of("nan", "x,y,z,r\n0,0,0,1\n1,NaN,3,1\n");
-    assert!(e.contains("in.csv:3:") && e.contains("not finite"), "{e}");
+    assert!(
+        e.contains("in.csv:3:") && e.contains("not a finite number"),
+        "{e}"
+    );
 
     let e = error_of(
         "dup",
@@ -310,4 +313,199 @@ fn zstd_compressed_csv_reads_like_plain_and_bad_data_is_named() {
     std::fs::write(&bin, b"x,y,z,r\n0,0,0,1\n1,\xff,0,1\n").unwrap();
     let e = format!("{:#}", run(&args(&bin, &dir.join("d"))).unwrap_err());
     assert!(e.contains("bin.csv:3:") && e.contains("UTF-8"), "{e}");
+}
+
+/// `cells.csv` of `run` on `content`, or the error.
+fn cells_of(name: &str, content: &[u8]) -> Result<String, String> {
+    let dir = tmp(name);
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, content).unwrap();
+    let out = dir.join("out");
+    run(&args(&csv, &out)).map_err(|e| format!("{e:#}"))?;
+    Ok(std::fs::read_to_string(out.join("cells.csv")).unwrap())
+}
+
+/// Tables as tomography and spreadsheet tools write them read like the plain CSV: a byte-order
+/// mark, CR line ends, quoted names, other separators, extra columns (ignored).
+#[test]
+fn common_table_dialects_read_like_plain_csv() {
+    let plain = lattice_csv(3);
+    let want = cells_of("plain", plain.as_bytes()).unwrap();
+    let rows: Vec<&str> = plain
+        .lines()
+        .filter(|l| l.trim().chars().next().is_some_and(|c| c.is_ascii_digit()))
+        .collect();
+    let table = |header: &str, sep: &str, extra: bool, eol: &str| {
+        let mut s = format!("{header}{eol}");
+        for (i, r) in rows.iter().enumerate() {
+            let f: Vec<&str> = r.split(',').collect();
+            let id = if extra {
+                format!("{i}{sep}")
+            } else {
+                String::new()
+            };
+            s.push_str(&format!("{id}{}{eol}", f.join(sep)));
+        }
+        s
+    };
+    let cases = [
+        (
+            "bom",
+            format!("\u{feff}{}", table("x,y,z,r", ",", false, "\r\n")),
+        ),
+        ("cr", table("x,y,z,r", ",", false, "\r")),
+        ("quoted", table("\"x\",\"y\",\"z\",\"r\"", ",", false, "\n")),
+        ("tab", table("x\ty\tz\tr", "\t", false, "\n")),
+        ("semicolon", table("x;y;z;r", ";", false, "\n")),
+        ("spaces", table("x   y   z   r", "   ", false, "\n")),
+        ("id", table("id,X,Y,Z,R", ",", true, "\n")),
+    ];
+    for (name, text) in cases {
+        assert_eq!(
+            cells_of(name, text.as_bytes()).as_ref(),
+            Ok(&want),
+            "{name}"
+        );
+    }
+}
+
+/// Values outside what the exact predicates take, and long fields, get a short message that
+/// quotes the text as written.
+#[test]
+fn out_of_range_values_are_named_as_written() {
+    let base = "x,y,z,r\n0,0,0,1\n3,0,0,1\n0,3,0,1\n";
+    for (row, col) in [
+        ("0,0,1e400,1", "column z"),
+        ("1e-60,0,3,1", "column x"),
+        ("0,0,3,1e60", "column r"),
+    ] {
+        let e = error_of("range", &format!("{base}{row}\n"));
+        let text = row.split(',').find(|f| f.contains('e')).unwrap();
+        assert!(
+            e.contains("in.csv:5:") && e.contains(col) && e.contains(text),
+            "{e}"
+        );
+        assert!(e.contains("out of range"), "{e}");
+    }
+    let long = "1".repeat(100_000);
+    let e = error_of("long", &format!("{base}{long}x,0,3,1\n"));
+    assert!(
+        e.contains("in.csv:5:") && e.len() < 400,
+        "{}",
+        &e[..400.min(e.len())]
+    );
+    let e = error_of("comma", "x;y;z;r\n0;0;0;1\n1,5;0;0;1\n");
+    assert!(
+        e.contains("in.csv:3:") && e.contains("decimal comma"),
+        "{e}"
+    );
+    let e = error_of("missing", "id,x,y,r\n0,0,0,1\n");
+    assert!(
+        e.contains("in.csv:1:") && e.contains("no column named \"z\""),
+        "{e}"
+    );
+    let e = error_of("twice", "x,y,z,r,R\n0,0,0,1,1\n");
+    assert!(e.contains("\"r\" more than once"), "{e}");
+}
+
+/// Centres in one plane up to rounding are refused (they would give zero-volume cells and
+/// infinite pore radii); a far outlier row is not mistaken for that: it is warned about, by
+/// line, and the hull volume stays exact.
+#[test]
+fn flat_input_is_refused_and_an_outlier_row_is_named() {
+    let mut tilted = String::from("x,y,z,r\n");
+    for i in 0..7 {
+        for j in 0..7 {
+            let (x, y) = (
+                1.37 * f64::from(i) + 0.1 * f64::from(j * j),
+                1.1 * f64::from(j),
+            );
+            tilted.push_str(&format!("{x},{y},{},0.3\n", 0.1 * x + 0.2 * y + 1.0));
+        }
+    }
+    let e = error_of("tilted", &tilted);
+    assert!(e.contains("one plane up to rounding"), "{e}");
+
+    // A 6 × 6 × 6 grid on the unit cube, and one row at x = 1e12: the hull is the cube and a
+    // pyramid on its face x = 1, 1 + (1e12 − 1)/3.
+    let mut s = String::from("x,y,z,r\n");
+    for k in 0..216 {
+        let c = |d: i32| f64::from(d) / 5.0;
+        s.push_str(&format!(
+            "{},{},{},0.05\n",
+            c(k % 6),
+            c(k / 6 % 6),
+            c(k / 36)
+        ));
+    }
+    s.push_str("1e12,0.5,0.5,0.05\n");
+    let dir = tmp("outlier");
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, &s).unwrap();
+    let out = dir.join("out");
+    run(&args(&csv, &out)).unwrap();
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let exact = 1.0 + (1e12 - 1.0) / 3.0;
+    let hull = js["hull_volume"].as_f64().unwrap();
+    assert!((hull - exact).abs() <= 1e-14 * exact, "{hull} vs {exact}");
+    let w = js["warnings"].to_string();
+    assert!(w.contains("line 218") && w.contains("bad rows"), "{w}");
+}
+
+/// A pipe is read once (the checkpoint test looks at the same bytes).
+#[cfg(unix)]
+#[test]
+fn a_pipe_reads_like_a_file() {
+    let dir = tmp("pipe");
+    let fifo = dir.join("in.fifo");
+    let ok = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let text = lattice_csv(3);
+    let writer = {
+        let (fifo, text) = (fifo.clone(), text.clone());
+        std::thread::spawn(move || std::fs::write(fifo, text).unwrap())
+    };
+    run(&args(&fifo, &dir.join("a"))).unwrap();
+    writer.join().unwrap();
+    let plain = dir.join("in.csv");
+    std::fs::write(&plain, &text).unwrap();
+    run(&args(&plain, &dir.join("b"))).unwrap();
+    let cells = |d: &str| std::fs::read_to_string(dir.join(d).join("cells.csv")).unwrap();
+    assert_eq!(cells("a"), cells("b"));
+}
+
+/// The four outputs are written together or not at all; a bad --out or wall distance is an
+/// error before any work.
+#[test]
+fn outputs_are_all_or_nothing() {
+    let dir = tmp("atomic");
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, lattice_csv(3)).unwrap();
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("cells.csv")).unwrap();
+    let e = format!("{:#}", run(&args(&csv, &out)).unwrap_err());
+    assert!(e.contains("cells.csv") && e.contains("directory"), "{e}");
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("cells.csv")],
+        "{left:?}"
+    );
+
+    let file = dir.join("a_file");
+    std::fs::write(&file, b"").unwrap();
+    assert!(run(&args(&csv, &file)).is_err());
+    for bad in [f64::NAN, -1.0, f64::INFINITY] {
+        let mut a = args(&csv, &dir.join("w"));
+        a.wall_distance = bad;
+        let e = format!("{:#}", run(&a).unwrap_err());
+        assert!(e.contains("--wall-distance"), "{e}");
+    }
 }

@@ -204,6 +204,40 @@ fn volume_balance_on_a_touching_cubic_lattice_box() {
     assert!(close(net.total_pore_volume(), hull - grains, 1e-12));
 }
 
+/// The hull volume of integer points with one far outlier row (a missing decimal point, say)
+/// against the exact one: the cells partition the hull, and with integer coordinates each
+/// tetrahedron's determinant is an exact i128.
+#[test]
+fn hull_volume_is_exact_with_a_far_outlier() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for far in [1e6, 1e9, 1e12] {
+        let mut pts: Vec<[f64; 3]> = (0..60)
+            .map(|_| [0; 3].map(|_| (unif(&mut rng) * 1000.0).floor()))
+            .collect();
+        pts.push([far; 3]);
+        let net = PoreNetwork::build(&pts, &vec![1.0; pts.len()]).unwrap();
+        let t = net.topology();
+        let six: i128 = t
+            .cells
+            .iter()
+            .map(|w| {
+                let p = w.map(|v| pts[v as usize].map(|x| x as i128));
+                let d = |a: usize| [0, 1, 2].map(|k| p[a][k] - p[0][k]);
+                let (x, y, z) = (d(1), d(2), d(3));
+                let det = x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
+                    + x[2] * (y[0] * z[1] - y[1] * z[0]);
+                det.abs()
+            })
+            .sum();
+        let exact = six as f64 / 6.0;
+        let hull = net.hull_volume(&pts);
+        assert!(
+            close(hull, exact, 1e-14),
+            "far {far:e}: {hull:e} vs {exact:e}"
+        );
+    }
+}
+
 #[test]
 fn volume_balance_on_a_jittered_packing() {
     let pts = packing(5, 0.55, 3);

@@ -5,6 +5,11 @@
 //! and `summary.json`. Loading is separate from the work ([`run_on_spheres`]) so another source
 //! (a simulation checkpoint) can feed the same pipeline.
 
+pub use crate::io::sphere_file::{
+    load_spheres_csv, parse_sphere_bytes, parse_spheres_csv, SphereErrorKind, SphereFileError,
+    Spheres,
+};
+
 use crate::geometry::delaunay::DelaunayError;
 use crate::geometry::pore::{
     NetworkError, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_DEGENERATE,
@@ -20,10 +25,12 @@ use std::time::Instant;
 /// Command-line arguments of `wetgran network`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Sphere file: CSV with a header line `x,y,z,r` (any column order), one sphere per line;
-    /// blank lines and lines starting with '#' are ignored; plain or zstd-compressed
-    /// (`.csv.zst`). A wetgran checkpoint is accepted too
-    /// (its grains, with its walls as exclusion planes unless --wall is given).
+    /// Sphere file: a header line naming columns x, y, z, r (any order, any case; other
+    /// columns ignored), then one sphere per line, separated as the header is (commas, else
+    /// semicolons, else tabs, else spaces); blank lines and lines starting with '#' are
+    /// ignored; plain or zstd-compressed (`.csv.zst`); a pipe works too. A wetgran checkpoint
+    /// is accepted as well (its grains, with its walls as exclusion planes unless --wall is
+    /// given).
     #[arg(long, value_name = "FILE.csv")]
     pub spheres: PathBuf,
     /// Output directory (created if missing).
@@ -33,8 +40,17 @@ pub struct Args {
     #[arg(long = "wall", value_name = "NX,NY,NZ,C", value_parser = parse_wall)]
     pub walls: Vec<WallPlane>,
     /// Wall exclusion distance in units of the mean grain radius (paper: d ≈ 2R).
-    #[arg(long, default_value_t = WallExclusion::DEFAULT_RADII, value_name = "RADII")]
+    #[arg(long, default_value_t = WallExclusion::DEFAULT_RADII, value_name = "RADII",
+          value_parser = parse_wall_distance)]
     pub wall_distance: f64,
+}
+
+fn parse_wall_distance(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Ok(x) => Err(format!("{x} is not a finite distance ≥ 0")),
+        Err(e) => Err(format!("expected a number of radii: {e}")),
+    }
 }
 
 fn parse_wall(s: &str) -> Result<WallPlane, String> {
@@ -50,165 +66,6 @@ fn parse_wall(s: &str) -> Result<WallPlane, String> {
         .ok_or_else(|| "wall normal must be a finite nonzero vector".to_string())
 }
 
-/// Spheres read from a file, with the line each came from (for error messages).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Spheres {
-    pub pos: Vec<Vec3>,
-    pub radius: Vec<f64>,
-    /// 1-based line number of each sphere in its file.
-    pub lines: Vec<u32>,
-}
-
-/// What is wrong with a sphere file, at `path:line`.
-#[derive(Debug, thiserror::Error)]
-#[error("{}{}: {kind}", path.display(), if *line > 0 { format!(":{line}") } else { String::new() })]
-pub struct SphereFileError {
-    pub path: PathBuf,
-    /// 1-based; 0 when the problem is the file as a whole.
-    pub line: u32,
-    pub kind: SphereErrorKind,
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum SphereErrorKind {
-    #[error("cannot read file: {0}")]
-    Io(String),
-    #[error("not UTF-8 text")]
-    NotUtf8,
-    #[error("no header line: expected `x,y,z,r` before the data")]
-    MissingHeader,
-    #[error("header {0:?} must name the four columns x, y, z, r (each once)")]
-    BadHeader(String),
-    #[error("expected 4 columns (x,y,z,r), found {0}")]
-    ColumnCount(usize),
-    #[error("column {column}: {text:?} is not a number")]
-    NotANumber { column: &'static str, text: String },
-    #[error("column {column}: {value} is not finite")]
-    NonFinite { column: &'static str, value: f64 },
-    #[error("radius {0} must be positive")]
-    BadRadius(f64),
-    #[error("sphere centre coincides with the sphere on line {0}")]
-    Duplicate(u32),
-    #[error("{0} spheres: need at least 4 for a tetrahedralization")]
-    TooFew(usize),
-    #[error("all {0} sphere centres are coplanar (or collinear): no tetrahedron can be formed")]
-    Flat(usize),
-}
-
-/// First bytes of a zstd frame (RFC 8878 §3.1.1).
-const ZSTD_MAGIC: [u8; 4] = [0x28, 0xB5, 0x2F, 0xFD];
-
-/// Reads a sphere CSV, plain or zstd-compressed (recognised by its magic bytes, whatever the
-/// file name: packings from tomography run to millions of lines). Every problem names the file
-/// and the line (of the decompressed text).
-pub fn load_spheres_csv(path: &Path) -> Result<Spheres, SphereFileError> {
-    let io = |e: String| SphereFileError {
-        path: path.to_path_buf(),
-        line: 0,
-        kind: SphereErrorKind::Io(e),
-    };
-    let bytes = std::fs::read(path).map_err(|e| io(e.to_string()))?;
-    let bytes = if bytes.starts_with(&ZSTD_MAGIC) {
-        zstd::decode_all(&bytes[..]).map_err(|e| io(format!("bad zstd data: {e}")))?
-    } else {
-        bytes
-    };
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let ln = 1 + e.as_bytes()[..e.utf8_error().valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        SphereFileError {
-            path: path.to_path_buf(),
-            line: ln as u32,
-            kind: SphereErrorKind::NotUtf8,
-        }
-    })?;
-    parse_spheres_csv(&text, path)
-}
-
-/// Parses sphere CSV text; `path` names the source in errors.
-pub fn parse_spheres_csv(text: &str, path: &Path) -> Result<Spheres, SphereFileError> {
-    let err = |line: u32, kind| SphereFileError {
-        path: path.to_path_buf(),
-        line,
-        kind,
-    };
-    const NAMES: [&str; 4] = ["x", "y", "z", "r"];
-    let mut col: Option<[usize; 4]> = None; // col[k] = position of NAMES[k]
-    let mut out = Spheres {
-        pos: Vec::new(),
-        radius: Vec::new(),
-        lines: Vec::new(),
-    };
-    for (i, raw) in text.lines().enumerate() {
-        let ln = (i + 1) as u32;
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let Some(cols) = col else {
-            let lower: Vec<String> = fields.iter().map(|f| f.to_ascii_lowercase()).collect();
-            if lower.iter().all(|f| f.parse::<f64>().is_ok()) {
-                return Err(err(ln, SphereErrorKind::MissingHeader));
-            }
-            let mut c = [usize::MAX; 4];
-            for (k, name) in NAMES.iter().enumerate() {
-                let hits: Vec<usize> = (0..lower.len()).filter(|&j| lower[j] == *name).collect();
-                if hits.len() != 1 {
-                    return Err(err(ln, SphereErrorKind::BadHeader(line.to_string())));
-                }
-                c[k] = hits[0];
-            }
-            if lower.len() != 4 {
-                return Err(err(ln, SphereErrorKind::BadHeader(line.to_string())));
-            }
-            col = Some(c);
-            continue;
-        };
-        if fields.len() != 4 {
-            return Err(err(ln, SphereErrorKind::ColumnCount(fields.len())));
-        }
-        let mut v = [0.0f64; 4];
-        for k in 0..4 {
-            let text = fields[cols[k]];
-            let x: f64 = text.parse().map_err(|_| {
-                err(
-                    ln,
-                    SphereErrorKind::NotANumber {
-                        column: NAMES[k],
-                        text: text.to_string(),
-                    },
-                )
-            })?;
-            if !x.is_finite() {
-                return Err(err(
-                    ln,
-                    SphereErrorKind::NonFinite {
-                        column: NAMES[k],
-                        value: x,
-                    },
-                ));
-            }
-            v[k] = x;
-        }
-        if v[3] <= 0.0 {
-            return Err(err(ln, SphereErrorKind::BadRadius(v[3])));
-        }
-        out.pos.push(Vec3::new(v[0], v[1], v[2]));
-        out.radius.push(v[3]);
-        out.lines.push(ln);
-    }
-    if col.is_none() {
-        return Err(err(0, SphereErrorKind::MissingHeader));
-    }
-    if out.pos.len() < 4 {
-        return Err(err(0, SphereErrorKind::TooFew(out.pos.len())));
-    }
-    Ok(out)
-}
-
 /// Options of [`run_on_spheres`] beyond the spheres themselves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NetworkOptions {
@@ -217,6 +74,9 @@ pub struct NetworkOptions {
     pub exclusion: WallExclusion,
     /// Recorded in `summary.json` (where the spheres came from).
     pub source: String,
+    /// The file line of each sphere, for warnings that name spheres (by 0-based index if
+    /// absent).
+    pub lines: Option<Vec<u32>>,
 }
 
 /// Flag counts in `summary.json`.
@@ -253,6 +113,8 @@ pub struct Summary {
     pub grain_volume_in_hull: f64,
     pub flagged_cells: FlagCounts,
     pub liquid_eligible_cells: u32,
+    /// Doubts about the input the numbers above cannot show (also printed on stderr).
+    pub warnings: Vec<String>,
     pub timing_s: Timing,
 }
 
@@ -263,22 +125,31 @@ pub struct Timing {
     pub write: f64,
 }
 
+/// Where the spheres came from: a sphere file's errors name lines, a checkpoint's grains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Origin {
+    File,
+    Checkpoint,
+}
+
 /// `wetgran network`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    // A simulation checkpoint is recognised by its magic bytes: its grains are used, and its
-    // walls are the exclusion planes unless --wall is given.
-    // Only the first bytes: a sphere file from tomography may be large.
-    let head = {
-        use std::io::Read;
-        let magic = crate::io::checkpoint::MAGIC;
-        let mut buf = vec![0u8; magic.len()];
-        std::fs::File::open(&args.spheres)
-            .and_then(|mut f| f.read_exact(&mut buf))
-            .map(|()| buf == magic)
-            .unwrap_or(false)
-    };
-    let (s, mut walls) = if head {
-        let ck = crate::io::checkpoint::load(&args.spheres)?;
+    if let Err(e) = parse_wall_distance(&args.wall_distance.to_string()) {
+        anyhow::bail!("--wall-distance: {e}");
+    }
+    // Read once: the input may be a pipe, which cannot be opened again after a look at its
+    // first bytes. A simulation checkpoint is told by its magic bytes: its grains are used, and
+    // its walls are the exclusion planes unless --wall is given.
+    let bytes = std::fs::read(&args.spheres).map_err(|e| SphereFileError {
+        path: args.spheres.clone(),
+        line: 0,
+        kind: SphereErrorKind::Io(e.to_string()),
+    })?;
+    let magic = crate::io::checkpoint::MAGIC;
+    // A checkpoint cut inside its magic bytes is a truncated checkpoint, not a sphere table.
+    let checkpoint = bytes.starts_with(magic) || (!bytes.is_empty() && magic.starts_with(&bytes));
+    let (s, mut walls, origin) = if checkpoint {
+        let ck = crate::io::checkpoint::decode(&bytes, &args.spheres.display().to_string())?;
         let p = ck.world.particles;
         let walls: Vec<WallPlane> = ck
             .world
@@ -287,16 +158,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .filter_map(|w| WallPlane::new([w.normal.x, w.normal.y, w.normal.z], w.offset))
             .collect();
         let n = p.pos.len() as u32;
-        (
-            Spheres {
-                pos: p.pos,
-                radius: p.radius,
-                lines: (1..=n).collect(),
-            },
-            walls,
-        )
+        let s = Spheres {
+            pos: p.pos,
+            radius: p.radius,
+            lines: (1..=n).collect(),
+        };
+        (s, walls, Origin::Checkpoint)
     } else {
-        (load_spheres_csv(&args.spheres)?, Vec::new())
+        (
+            parse_sphere_bytes(bytes, &args.spheres)?,
+            Vec::new(),
+            Origin::File,
+        )
     };
     if !args.walls.is_empty() {
         walls = args.walls.clone();
@@ -308,24 +181,33 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             distance: args.wall_distance * mean_r,
         },
         source: args.spheres.display().to_string(),
+        lines: (origin == Origin::File).then(|| s.lines.clone()),
     };
     let summary = match run_on_spheres(&s.pos, &s.radius, &args.out, &opts) {
         Ok(x) => x,
-        Err(e) => return Err(explain(e, &s, &args.spheres)),
+        Err(e) => return Err(explain(e, &s, &args.spheres, origin)),
     };
+    for w in &summary.warnings {
+        eprintln!("wetgran: warning: {}: {w}", args.spheres.display());
+    }
     crate::outln!(
-        "{} grains -> {} cells, pore volume {:.6} of hull {:.6}; wrote {}",
+        "{} grains -> {} cells; hull volume {:.6}, grain volume in the hull {:.6}, pore volume \
+         {:.6} (sum of the per-cell pore volumes, {} cells clamped at 0: {:.6}); wrote {}",
         summary.grains,
         summary.cells,
-        summary.total_pore_volume,
         summary.hull_volume,
+        summary.grain_volume_in_hull,
+        summary.unclamped_pore_volume,
+        summary.flagged_cells.clamped,
+        summary.total_pore_volume,
         args.out.display()
     );
     Ok(())
 }
 
-/// Turns a network error on file input into a message naming file and lines.
-fn explain(e: RunError, s: &Spheres, path: &Path) -> anyhow::Error {
+/// Turns a network error into a message naming the file and its lines (or the checkpoint's
+/// grains).
+fn explain(e: RunError, s: &Spheres, path: &Path, origin: Origin) -> anyhow::Error {
     let at = |line: u32, kind| {
         anyhow::Error::new(SphereFileError {
             path: path.to_path_buf(),
@@ -338,16 +220,22 @@ fn explain(e: RunError, s: &Spheres, path: &Path) -> anyhow::Error {
             first,
             second,
             ..
-        })) => at(
-            s.lines[second as usize],
-            SphereErrorKind::Duplicate(s.lines[first as usize]),
-        ),
+        })) => match origin {
+            Origin::File => at(
+                s.lines[second as usize],
+                SphereErrorKind::Duplicate(s.lines[first as usize]),
+            ),
+            Origin::Checkpoint => at(0, SphereErrorKind::DuplicateGrain { first, second }),
+        },
         RunError::Network(NetworkError::Delaunay(DelaunayError::TooFewPoints(n))) => {
             at(0, SphereErrorKind::TooFew(n))
         }
         RunError::Network(NetworkError::Delaunay(
             DelaunayError::Coplanar | DelaunayError::Collinear,
         )) => at(0, SphereErrorKind::Flat(s.pos.len())),
+        RunError::NearlyFlat { hull, relative } => {
+            at(0, SphereErrorKind::NearlyFlat { hull, relative })
+        }
         other => anyhow::Error::new(other).context(format!("network of {}", path.display())),
     }
 }
@@ -364,27 +252,204 @@ pub enum RunError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error("centres in one plane up to rounding (hull volume {hull:e}, {relative:.1e} of the extent cubed)")]
+    NearlyFlat { hull: f64, relative: f64 },
+    #[error("{field} is not finite ({value}): the sizes overflow; change the length unit")]
+    NonFinite { field: &'static str, value: f64 },
 }
 
-/// Builds the network of the given spheres and writes all outputs into `out`.
+/// Hull volumes below this fraction of the hull area to the power 3/2 are centres in one plane
+/// up to rounding. The ratio is ≈ 0.07 for a cube, ≈ t / (2.8 L) for a slab of thickness t and
+/// width L (3.5e-6 for a monolayer with a jitter of 1e-3 R over 100 R) and ≈ √(w / L) for a
+/// needle; rounding leaves ≈ 1e-16. Unlike a ratio to the bounding box, a far outlier row does
+/// not make a packing look flat.
+const FLAT_RELATIVE: f64 = 1e-9;
+
+/// A sphere whose nearest neighbour is farther than this many times the median
+/// nearest-neighbour distance is reported as a likely bad row (a missing decimal point, a
+/// sentinel value).
+const OUTLIER_FACTOR: f64 = 100.0;
+
+/// The hull volume from the hull faces and the sum of the cell volumes agree to round-off
+/// unless the input spans many orders of magnitude (an outlier row).
+const HULL_MISMATCH: f64 = 1e-9;
+
+/// Builds the network of the given spheres and writes all outputs into `out`: all four files
+/// or none (they are written under temporary names, then renamed together).
 pub fn run_on_spheres(
     pos: &[Vec3],
     radius: &[f64],
     out: &Path,
     opts: &NetworkOptions,
 ) -> Result<Summary, RunError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| RunError::Io { path, source }
+    };
+    // A bad --out is reported before the work, not after it; so is an output name taken by a
+    // directory (its rename would fail after the others had replaced their files).
+    const NAMES: [&str; 4] = ["network.vtu", "throats.vtu", "cells.csv", "summary.json"];
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let probe = crate::io::vtk::tmp_path(&out.join("summary.json"));
+    std::fs::write(&probe, b"").map_err(io(&probe))?;
+    std::fs::remove_file(&probe).map_err(io(&probe))?;
+    for n in NAMES {
+        let path = out.join(n);
+        if path.is_dir() {
+            let source = std::io::Error::other("is a directory, not a file");
+            return Err(RunError::Io { path, source });
+        }
+    }
+
     let t0 = Instant::now();
     let mut net = PoreNetwork::build(pos, radius)?;
     let t1 = Instant::now();
     net.update_eligibility(pos, &opts.walls, opts.exclusion)
         .map_err(NetworkError::from)?;
     let hull_volume = net.hull_volume(pos);
+    let topo = net.topology();
+    let hull: Vec<bool> = (0..topo.num_faces() as u32)
+        .map(|i| topo.face_on_hull(i))
+        .collect();
+    let hull_area: f64 = (net.faces().area.iter().zip(&hull))
+        .filter(|(_, &h)| h)
+        .map(|(a, _)| a)
+        .sum();
+    let relative = hull_volume / (hull_area * hull_area.sqrt());
+    // NaN (zero hull area) counts as flat.
+    if relative.is_nan() || relative <= FLAT_RELATIVE {
+        return Err(RunError::NearlyFlat {
+            hull: hull_volume,
+            relative,
+        });
+    }
     let t2 = Instant::now();
+
+    let c = net.cells();
+    let count = |bit: u8| c.flags.iter().filter(|&&x| x & bit != 0).count() as u32;
+    let total_cell_volume = net.total_cell_volume();
+    let grain_volume_in_hull = net.total_grain_volume();
+    let mut warnings = Vec::new();
+    let mismatch = (hull_volume - total_cell_volume).abs() / hull_volume;
+    if mismatch > HULL_MISMATCH {
+        warnings.push(format!(
+            "the hull volume from the hull faces ({hull_volume:e}) and the sum of the cell \
+             volumes ({total_cell_volume:e}) differ by {mismatch:.1e} (relative): the centres \
+             span many orders of magnitude; look for an outlier row"
+        ));
+    }
+    let far = outliers(&net);
+    if !far.is_empty() {
+        let name = |i: u32| match &opts.lines {
+            Some(l) => format!("line {}", l[i as usize]),
+            None => format!("sphere {i}"),
+        };
+        let list: Vec<String> = far.iter().take(10).map(|&i| name(i)).collect();
+        warnings.push(format!(
+            "{} sphere(s) lie more than {OUTLIER_FACTOR} times the median nearest-neighbour \
+             distance from every other sphere, likely bad rows: {}{}",
+            far.len(),
+            list.join(", "),
+            if far.len() > 10 { ", …" } else { "" }
+        ));
+    }
+    if grain_volume_in_hull > hull_volume {
+        warnings.push(format!(
+            "the grain volume inside the hull ({grain_volume_in_hull:e}) exceeds the hull volume \
+             ({hull_volume:e}): grains overlap heavily or reach far beyond the hull"
+        ));
+    }
+    let mut summary = Summary {
+        source: opts.source.clone(),
+        grains: pos.len() as u32,
+        cells: topo.num_cells() as u32,
+        faces: topo.num_faces() as u32,
+        hull_faces: hull.iter().filter(|&&h| h).count() as u32,
+        edges: topo.num_edges() as u32,
+        total_pore_volume: net.total_pore_volume(),
+        unclamped_pore_volume: total_cell_volume - grain_volume_in_hull,
+        hull_volume,
+        total_cell_volume,
+        grain_volume_in_hull,
+        flagged_cells: FlagCounts {
+            inverted: count(CELL_INVERTED),
+            poke_through: count(CELL_POKE_THROUGH),
+            clamped: count(CELL_CLAMPED),
+            overlap: count(CELL_OVERLAP),
+            degenerate: count(CELL_DEGENERATE),
+            poke_through_faces: net.last_refresh().poke_through_faces,
+        },
+        liquid_eligible_cells: (0..topo.num_cells() as u32)
+            .filter(|&i| net.cell_liquid_ok(i))
+            .count() as u32,
+        warnings,
+        timing_s: Timing {
+            triangulate: (t1 - t0).as_secs_f64(),
+            geometry: (t2 - t1).as_secs_f64(),
+            write: 0.0,
+        },
+    };
+    for (field, value) in [
+        ("total_pore_volume", summary.total_pore_volume),
+        ("unclamped_pore_volume", summary.unclamped_pore_volume),
+        ("hull_volume", summary.hull_volume),
+        ("total_cell_volume", summary.total_cell_volume),
+        ("grain_volume_in_hull", summary.grain_volume_in_hull),
+    ] {
+        if !value.is_finite() {
+            return Err(RunError::NonFinite { field, value });
+        }
+    }
+
+    let tmps = NAMES.map(|n| crate::io::vtk::tmp_path(&out.join(n)));
+    let written = write_outputs(&net, pos, radius, &hull, &tmps, &mut summary, t2);
+    if let Err(e) = written {
+        for t in &tmps {
+            let _ = std::fs::remove_file(t);
+        }
+        return Err(e);
+    }
+    for (t, n) in tmps.iter().zip(NAMES) {
+        let path = out.join(n);
+        std::fs::rename(t, &path).map_err(io(&path))?;
+    }
+    Ok(summary)
+}
+
+/// Spheres whose nearest neighbour (always joined to them by a Delaunay edge) is farther than
+/// [`OUTLIER_FACTOR`] times the median nearest-neighbour distance, in index order.
+fn outliers(net: &PoreNetwork) -> Vec<u32> {
+    let topo = net.topology();
+    let mut nearest = vec![f64::INFINITY; topo.num_vertices as usize];
+    for (&[a, b], &l) in topo.edges.iter().zip(&net.edges().length) {
+        for v in [a, b] {
+            let d = &mut nearest[v as usize];
+            *d = d.min(l);
+        }
+    }
+    let mut sorted = nearest.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    (0..nearest.len() as u32)
+        .filter(|&v| nearest[v as usize] > OUTLIER_FACTOR * median)
+        .collect()
+}
+
+/// Writes the four outputs to the paths `tmps` (network.vtu, throats.vtu, cells.csv,
+/// summary.json, in that order), the write time into `summary`.
+fn write_outputs(
+    net: &PoreNetwork,
+    pos: &[Vec3],
+    radius: &[f64],
+    hull: &[bool],
+    tmps: &[PathBuf; 4],
+    summary: &mut Summary,
+    t2: Instant,
+) -> Result<(), RunError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| RunError::Io { path, source }
     };
-    std::fs::create_dir_all(out).map_err(io(out))?;
     let topo = net.topology();
     let points: Vec<[f64; 3]> = pos.iter().map(|p| [p.x, p.y, p.z]).collect();
     let c = net.cells();
@@ -400,19 +465,16 @@ pub fn run_on_spheres(
     g.add_cell_data_f64("pore_radius", c.pore_radius.clone())?;
     g.add_cell_data("flags", 1, DataValues::U8(c.flags.clone()))?;
     g.add_cell_data("liquid_eligible", 1, u8s(&c.eligible))?;
-    g.write_file(&out.join("network.vtu"))?;
+    g.write_new_file(&tmps[0])?;
 
     let mut th = UnstructuredGrid::with_cells(points, &topo.faces, VTK_TRIANGLE);
     th.add_cell_data_f64("throat_radius", f.throat_radius.clone())?;
     th.add_cell_data_f64("void_area", f.void_area.clone())?;
     th.add_cell_data_f64("area", f.area.clone())?;
     th.add_cell_data("flags", 1, DataValues::U8(f.flags.clone()))?;
-    let hull: Vec<bool> = (0..topo.num_faces() as u32)
-        .map(|i| topo.face_on_hull(i))
-        .collect();
-    th.add_cell_data("on_hull", 1, u8s(&hull))?;
+    th.add_cell_data("on_hull", 1, u8s(hull))?;
     th.add_cell_data("liquid_eligible", 1, u8s(&f.eligible))?;
-    th.write_file(&out.join("throats.vtu"))?;
+    th.write_new_file(&tmps[1])?;
 
     let mut csv = String::with_capacity(64 * topo.num_cells() + 64);
     csv.push_str("a,b,c,d,tet_volume,pore_volume\n");
@@ -425,54 +487,12 @@ pub fn run_on_spheres(
             s[0], s[1], s[2], s[3], c.volume[i], c.pore_volume[i]
         );
     }
-    write_atomic(&out.join("cells.csv"), csv.as_bytes())?;
+    std::fs::write(&tmps[2], csv.as_bytes()).map_err(io(&tmps[2]))?;
 
-    let count = |bit: u8| c.flags.iter().filter(|&&x| x & bit != 0).count() as u32;
-    let rep = net.last_refresh();
-    let t3 = Instant::now();
-    let summary = Summary {
-        source: opts.source.clone(),
-        grains: pos.len() as u32,
-        cells: topo.num_cells() as u32,
-        faces: topo.num_faces() as u32,
-        hull_faces: hull.iter().filter(|&&h| h).count() as u32,
-        edges: topo.num_edges() as u32,
-        total_pore_volume: net.total_pore_volume(),
-        unclamped_pore_volume: net.total_cell_volume() - net.total_grain_volume(),
-        hull_volume,
-        total_cell_volume: net.total_cell_volume(),
-        grain_volume_in_hull: net.total_grain_volume(),
-        flagged_cells: FlagCounts {
-            inverted: count(CELL_INVERTED),
-            poke_through: count(CELL_POKE_THROUGH),
-            clamped: count(CELL_CLAMPED),
-            overlap: count(CELL_OVERLAP),
-            degenerate: count(CELL_DEGENERATE),
-            poke_through_faces: rep.poke_through_faces,
-        },
-        liquid_eligible_cells: (0..topo.num_cells() as u32)
-            .filter(|&i| net.cell_liquid_ok(i))
-            .count() as u32,
-        timing_s: Timing {
-            triangulate: (t1 - t0).as_secs_f64(),
-            geometry: (t2 - t1).as_secs_f64(),
-            write: (t3 - t2).as_secs_f64(),
-        },
-    };
+    summary.timing_s.write = t2.elapsed().as_secs_f64();
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io {
-        path: out.join("summary.json"),
+        path: tmps[3].clone(),
         source: std::io::Error::other(e),
     })?;
-    write_atomic(&out.join("summary.json"), json.as_bytes())?;
-    Ok(summary)
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
-    let tmp = crate::io::vtk::tmp_path(path);
-    let io = |source| RunError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    std::fs::write(&tmps[3], json.as_bytes()).map_err(io(&tmps[3]))
 }

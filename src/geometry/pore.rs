@@ -835,30 +835,72 @@ impl PoreNetwork {
     }
 
     /// Volume of the convex hull from its boundary faces alone (divergence theorem: signed cones
-    /// from the hull centroid), independent of how the interior is cut into cells.
+    /// from one apex), independent of how the interior is cut into cells.
+    ///
+    /// Conditioning: a cone's determinant is computed as (apex edge) · (face edge × face edge),
+    /// the two face edges from the face vertex opposite its longest edge, so a long thin hull
+    /// face (towards a far outlier) still has an accurate normal; and the apex is the hull
+    /// vertex farthest from the hull's vertex centroid, so the cones of the faces around a far
+    /// outlier vanish instead of cancelling. For 50 random points in a box of side 10 and one
+    /// at (1e12, 1e12, 1e12), cones from the centroid gave 5.0e16 against the exact 5.8e13;
+    /// `tests/pore_geometry.rs` checks 1e-14 against the exact volume of integer points with
+    /// such an outlier at 1e6 to 1e12 (cones from the centroid fail it at 1e6).
     pub fn hull_volume<P: Point3>(&self, pos: &[P]) -> f64 {
+        /// Even permutations bringing slot b to the front: the determinant keeps its sign.
+        const TO_FRONT: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]];
         let t = &self.topo;
+        let p = |v: u32| pos[v as usize].vec3();
         let hull: Vec<u32> = (0..t.num_faces() as u32)
             .filter(|&f| t.face_on_hull(f))
             .collect();
-        let mut centre = Vec3::zeros();
+        let mut centroid = Vec3::zeros();
         let mut m = 0usize;
         for &f in &hull {
             for &v in &t.faces[f as usize] {
-                centre += pos[v as usize].vec3();
+                centroid += p(v);
                 m += 1;
             }
         }
-        let centre = centre / m.max(1) as f64;
+        let centroid = centroid / m.max(1) as f64;
+        // Farthest hull vertex, the first in face order on ties.
+        let mut apex = (NONE, -1.0);
+        for &f in &hull {
+            for &v in &t.faces[f as usize] {
+                let d = (p(v) - centroid).norm_squared();
+                if d > apex.1 {
+                    apex = (v, d);
+                }
+            }
+        }
+        let apex = apex.0;
         let mut vol = 0.0;
         for &f in &hull {
+            if t.faces[f as usize].contains(&apex) {
+                continue; // a flat cone
+            }
             let c = t.face_cells[f as usize][0] as usize;
             let k = t.cell_faces[c].iter().position(|&x| x == f).unwrap_or(0);
-            let mut p = t.cells[c].map(|v| pos[v as usize].vec3());
-            // Cone from the centroid: the cell with its inner vertex replaced by the centroid
-            // keeps the cell's orientation (positive = right-handed det < 0).
-            p[k] = centre;
-            let det = (p[1] - p[0]).dot(&(p[2] - p[0]).cross(&(p[3] - p[0])));
+            // The cone is the cell with its inner vertex (slot k) replaced by the apex: it keeps
+            // the cell's orientation (positive = right-handed det < 0).
+            let w = t.cells[c];
+            let mut q = w.map(p);
+            q[k] = p(apex);
+            // Base: the face vertex opposite the face's longest edge.
+            let face = formulas::OPP[k];
+            let opposite_edge =
+                |i: usize| (q[face[(i + 1) % 3]] - q[face[(i + 2) % 3]]).norm_squared();
+            let mut base = 0;
+            for i in 1..3 {
+                if opposite_edge(i) > opposite_edge(base) {
+                    base = i;
+                }
+            }
+            let perm = TO_FRONT[face[base]];
+            let e = [1, 2, 3].map(|i| q[perm[i]] - q[perm[0]]);
+            // det[e0, e1, e2] with the apex edge dotted (cyclic order keeps the value).
+            let j = (1..4).position(|i| perm[i] == k).unwrap_or(0);
+            let (a, f1, f2) = (e[j], e[(j + 1) % 3], e[(j + 2) % 3]);
+            let det = a.dot(&f1.cross(&f2));
             vol += -det / 6.0;
         }
         vol

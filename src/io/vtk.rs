@@ -265,6 +265,17 @@ impl UnstructuredGrid {
 
     /// Checks point ids, then writes `path` atomically (temporary file, then rename).
     pub fn write_file(&self, path: &Path) -> Result<(), VtkError> {
+        let tmp = tmp_path(path);
+        self.write_new_file(&tmp)?;
+        std::fs::rename(&tmp, path).map_err(|source| VtkError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Checks point ids, then writes `path` in place: for a caller that renames several files
+    /// into place together once all are written.
+    pub fn write_new_file(&self, path: &Path) -> Result<(), VtkError> {
         for (cell, w) in self.offsets.iter().enumerate() {
             let start = if cell == 0 {
                 0
@@ -285,12 +296,9 @@ impl UnstructuredGrid {
             path: path.to_path_buf(),
             source,
         };
-        let tmp = tmp_path(path);
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io)?);
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
         self.write(&mut f).map_err(io)?;
-        f.flush().map_err(io)?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(io)
+        f.flush().map_err(io)
     }
 }
 

@@ -71,10 +71,27 @@ pub enum DelaunayError {
     Collinear,
     #[error("all points are coplanar: no tetrahedron can be formed")]
     Coplanar,
+    #[error(
+        "point {index} has a coordinate beyond ±1e50 ({coord:?}): the exact predicates would \
+         overflow; change the length unit"
+    )]
+    OutOfRange { index: u32, coord: [f64; 3] },
+    #[error(
+        "every coordinate is below 1e-50 in magnitude (the largest is {0:e}): the exact \
+         predicates would underflow; change the length unit"
+    )]
+    TooSmall(f64),
     /// A consistency check failed; this is a bug, reported instead of a panic.
     #[error("internal error in the Delaunay kernel: {0}")]
     Internal(String),
 }
+
+/// Largest coordinate magnitude [`Triangulation::build`] takes: the insphere determinant is of
+/// degree 5 in the coordinates, and (2 × 1e50)⁵ stays far below the largest double.
+pub const COORD_MAX: f64 = 1e50;
+/// Smallest largest-coordinate magnitude [`Triangulation::build`] takes (a point set that small
+/// would underflow in the same products).
+pub const COORD_MIN_SCALE: f64 = 1e-50;
 
 /// Topology of a Delaunay tetrahedralization: cells, faces, edges and their adjacency.
 ///
@@ -122,8 +139,10 @@ pub const LOCAL_EDGES: [[usize; 2]; 6] = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3]
 impl Triangulation {
     /// Delaunay tetrahedralization of `pts` (grain centres).
     ///
-    /// Errors: fewer than 4 points, non-finite coordinates, duplicate points, all points collinear
-    /// or coplanar. Deterministic: the same input (values and order) gives the same result.
+    /// Errors: fewer than 4 points, non-finite coordinates, coordinates beyond ±[`COORD_MAX`] or
+    /// all below [`COORD_MIN_SCALE`] in magnitude (where the exact predicates' products would
+    /// overflow or underflow), duplicate points, all points collinear or coplanar.
+    /// Deterministic: the same input (values and order) gives the same result.
     pub fn build(pts: &[[f64; 3]]) -> Result<Self, DelaunayError> {
         let n = pts.len();
         if n < 4 {
@@ -132,6 +151,7 @@ impl Triangulation {
         if n >= (u32::MAX - 2) as usize {
             return Err(DelaunayError::TooManyPoints(n));
         }
+        let mut scale = 0.0f64;
         for (i, p) in pts.iter().enumerate() {
             if !p.iter().all(|c| c.is_finite()) {
                 return Err(DelaunayError::NonFinite {
@@ -139,6 +159,17 @@ impl Triangulation {
                     coord: *p,
                 });
             }
+            let m = p[0].abs().max(p[1].abs()).max(p[2].abs());
+            if m > COORD_MAX {
+                return Err(DelaunayError::OutOfRange {
+                    index: i as u32,
+                    coord: *p,
+                });
+            }
+            scale = scale.max(m);
+        }
+        if scale > 0.0 && scale < COORD_MIN_SCALE {
+            return Err(DelaunayError::TooSmall(scale));
         }
         check_duplicates(pts)?;
         let order = sort::insertion_order(pts);

@@ -201,7 +201,7 @@ pub fn circumcentre(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> (Vec3, f64) {
 }
 
 /// Local vertex slots of the face opposite each slot.
-const OPP: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+pub(crate) const OPP: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
 
 /// Hot cell geometry. `p` are the cell's vertex positions in stored (positive) order, `r` radii.
 pub fn cell_hot(p: [Vec3; 4], r: [f64; 4]) -> CellHot {
