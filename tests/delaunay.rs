@@ -431,6 +431,23 @@ fn bad_inputs_give_typed_errors() {
         Triangulation::build(&p),
         Err(DelaunayError::NonFinite { index: 5, .. })
     ));
+    // Magnitudes where the exact predicates' products would overflow or underflow.
+    for (k, v) in [(4, 1e60), (6, -1e51), (2, 1e-200), (8, -1e-60)] {
+        let mut p = random_points(10, 4);
+        p[k][2] = v;
+        assert!(
+            matches!(Triangulation::build(&p), Err(DelaunayError::OutOfRange { index, .. }) if index == k as u32),
+            "{v:e}"
+        );
+    }
+    let tiny: Vec<[f64; 3]> = random_points(10, 5)
+        .iter()
+        .map(|p| p.map(|x| x * 1e-60))
+        .collect();
+    assert!(matches!(
+        Triangulation::build(&tiny),
+        Err(DelaunayError::OutOfRange { .. })
+    ));
     let flat: Vec<[f64; 3]> = (0..30)
         .map(|i| [(i % 6) as f64, (i / 6) as f64, 0.0])
         .collect();

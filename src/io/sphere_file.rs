@@ -19,8 +19,9 @@
 use crate::math::Vec3;
 use std::path::{Path, PathBuf};
 
-/// Smallest magnitude of a nonzero coordinate or radius.
-pub const VALUE_MIN: f64 = 1e-50;
+/// Smallest magnitude of a nonzero coordinate or radius (also [`crate::geometry::delaunay`]'s
+/// limit).
+pub const VALUE_MIN: f64 = crate::geometry::delaunay::COORD_MIN;
 /// Largest magnitude of a coordinate or radius (also [`crate::geometry::delaunay`]'s limit).
 pub const VALUE_MAX: f64 = crate::geometry::delaunay::COORD_MAX;
 

@@ -72,15 +72,11 @@ pub enum DelaunayError {
     #[error("all points are coplanar: no tetrahedron can be formed")]
     Coplanar,
     #[error(
-        "point {index} has a coordinate beyond ±1e50 ({coord:?}): the exact predicates would \
-         overflow; change the length unit"
+        "point {index} has a coordinate outside what the exact predicates take (nonzero \
+         magnitudes from 1e-50 to 1e50; their products would underflow or overflow): \
+         {coord:?}; change the length unit"
     )]
     OutOfRange { index: u32, coord: [f64; 3] },
-    #[error(
-        "every coordinate is below 1e-50 in magnitude (the largest is {0:e}): the exact \
-         predicates would underflow; change the length unit"
-    )]
-    TooSmall(f64),
     /// A consistency check failed; this is a bug, reported instead of a panic.
     #[error("internal error in the Delaunay kernel: {0}")]
     Internal(String),
@@ -89,9 +85,11 @@ pub enum DelaunayError {
 /// Largest coordinate magnitude [`Triangulation::build`] takes: the insphere determinant is of
 /// degree 5 in the coordinates, and (2 × 1e50)⁵ stays far below the largest double.
 pub const COORD_MAX: f64 = 1e50;
-/// Smallest largest-coordinate magnitude [`Triangulation::build`] takes (a point set that small
-/// would underflow in the same products).
-pub const COORD_MIN_SCALE: f64 = 1e-50;
+/// Smallest nonzero coordinate magnitude [`Triangulation::build`] takes: below it the same
+/// products of coordinate differences underflow and the exact arithmetic is lost (a value of
+/// 1e-200 beside ordinary ones made the kernel's consistency checks fail). Simulation
+/// positions never come near it.
+pub const COORD_MIN: f64 = 1e-50;
 
 /// Topology of a Delaunay tetrahedralization: cells, faces, edges and their adjacency.
 ///
@@ -140,7 +138,7 @@ impl Triangulation {
     /// Delaunay tetrahedralization of `pts` (grain centres).
     ///
     /// Errors: fewer than 4 points, non-finite coordinates, coordinates beyond ±[`COORD_MAX`] or
-    /// all below [`COORD_MIN_SCALE`] in magnitude (where the exact predicates' products would
+    /// nonzero below [`COORD_MIN`] in magnitude (where the exact predicates' products would
     /// overflow or underflow), duplicate points, all points collinear or coplanar.
     /// Deterministic: the same input (values and order) gives the same result.
     pub fn build(pts: &[[f64; 3]]) -> Result<Self, DelaunayError> {
@@ -151,7 +149,6 @@ impl Triangulation {
         if n >= (u32::MAX - 2) as usize {
             return Err(DelaunayError::TooManyPoints(n));
         }
-        let mut scale = 0.0f64;
         for (i, p) in pts.iter().enumerate() {
             if !p.iter().all(|c| c.is_finite()) {
                 return Err(DelaunayError::NonFinite {
@@ -159,17 +156,14 @@ impl Triangulation {
                     coord: *p,
                 });
             }
-            let m = p[0].abs().max(p[1].abs()).max(p[2].abs());
-            if m > COORD_MAX {
+            if p.iter()
+                .any(|c| c.abs() > COORD_MAX || (*c != 0.0 && c.abs() < COORD_MIN))
+            {
                 return Err(DelaunayError::OutOfRange {
                     index: i as u32,
                     coord: *p,
                 });
             }
-            scale = scale.max(m);
-        }
-        if scale > 0.0 && scale < COORD_MIN_SCALE {
-            return Err(DelaunayError::TooSmall(scale));
         }
         check_duplicates(pts)?;
         let order = sort::insertion_order(pts);
