@@ -176,7 +176,9 @@ fn a_quoted_cause_is_printed_once() {
         file.to_str().unwrap(),
     ]);
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
-    assert_eq!(err.matches("File exists").count(), 1, "{err}");
+    // The OS's text of the cause, whatever it is, is the last part and appears once.
+    let cause = err.trim().rsplit(": ").next().unwrap();
+    assert_eq!(err.matches(cause).count(), 1, "{err}");
 }
 
 /// `run --from PACKING` starts from the packing's grains, contacts and wall positions (here the

@@ -448,6 +448,26 @@ fn bad_inputs_give_typed_errors() {
         Triangulation::build(&tiny),
         Err(DelaunayError::OutOfRange { .. })
     ));
+    // Inside the range, scaling by a power of two (exact) gives the same cells: the
+    // predicates' products neither underflow nor overflow near its ends. Points in [1, 2)³.
+    let pts: Vec<[f64; 3]> = random_points(400, 6)
+        .iter()
+        .map(|p| p.map(|x| 1.0 + x))
+        .collect();
+    let want = Triangulation::build(&pts).unwrap();
+    for e in [-132, 165] {
+        let s = 2f64.powi(e);
+        let scaled: Vec<[f64; 3]> = pts.iter().map(|p| p.map(|x| x * s)).collect();
+        assert!(scaled
+            .iter()
+            .flatten()
+            .all(|x| x.abs() >= 1e-40 && x.abs() <= 1e50));
+        assert_eq!(
+            Triangulation::build(&scaled).unwrap().cells,
+            want.cells,
+            "2^{e}"
+        );
+    }
     let flat: Vec<[f64; 3]> = (0..30)
         .map(|i| [(i % 6) as f64, (i / 6) as f64, 0.0])
         .collect();

@@ -399,6 +399,10 @@ fn out_of_range_values_are_named_as_written() {
         e.contains("in.csv:3:") && e.contains("decimal comma"),
         "{e}"
     );
+    for inf in ["inf", "-Infinity", "+INF"] {
+        let e = error_of("inf", &format!("{base}0,{inf},3,1\n"));
+        assert!(e.contains("not a finite number") && e.contains(inf), "{e}");
+    }
     let e = error_of("missing", "id,x,y,r\n0,0,0,1\n");
     assert!(
         e.contains("in.csv:1:") && e.contains("no column named \"z\""),
@@ -424,7 +428,23 @@ fn flat_input_is_refused_and_an_outlier_row_is_named() {
         }
     }
     let e = error_of("tilted", &tilted);
-    assert!(e.contains("one plane up to rounding"), "{e}");
+    assert!(e.contains("in one plane"), "{e}");
+    // The same monolayer written with 6 decimals (off the plane by ≈ 1e-6): still a plane.
+    let six: String = tilted
+        .lines()
+        .map(|l| {
+            match l
+                .split(',')
+                .map(str::parse::<f64>)
+                .collect::<Result<Vec<_>, _>>()
+            {
+                Ok(v) => format!("{:.6},{:.6},{:.6},{}\n", v[0], v[1], v[2], v[3]),
+                Err(_) => format!("{l}\n"),
+            }
+        })
+        .collect();
+    let e = error_of("tilted6", &six);
+    assert!(e.contains("in one plane"), "{e}");
 
     // A 6 × 6 × 6 grid on the unit cube, and one row at x = 1e12: the hull is the cube and a
     // pyramid on its face x = 1, 1 + (1e12 − 1)/3.
@@ -451,6 +471,10 @@ fn flat_input_is_refused_and_an_outlier_row_is_named() {
     assert!((hull - exact).abs() <= 1e-14 * exact, "{hull} vs {exact}");
     let w = js["warnings"].to_string();
     assert!(w.contains("line 218") && w.contains("bad rows"), "{w}");
+    // Far enough that the hull is a needle: still a 3D packing with a bad row, not a plane.
+    let far = s.replace("1e12,0.5,0.5", "1e20,0.5,0.5");
+    std::fs::write(&csv, far).unwrap();
+    run(&args(&csv, &out)).unwrap();
 }
 
 /// A pipe is read once (the checkpoint test looks at the same bytes).
@@ -497,6 +521,30 @@ fn outputs_are_all_or_nothing() {
         left,
         vec![std::ffi::OsString::from("cells.csv")],
         "{left:?}"
+    );
+
+    // A write that fails midway (here the temporary cells.csv is taken by a directory) leaves
+    // the old set and no temporary files.
+    std::fs::remove_dir(out.join("cells.csv")).unwrap();
+    run(&args(&csv, &out)).unwrap();
+    let before = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let tmp = out.join(format!("cells.csv.tmp.{}", std::process::id()));
+    std::fs::create_dir(&tmp).unwrap();
+    std::fs::write(&csv, lattice_csv(4)).unwrap();
+    assert!(run(&args(&csv, &out)).is_err());
+    std::fs::remove_dir(&tmp).unwrap();
+    let mut left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(
+        left,
+        ["cells.csv", "network.vtu", "summary.json", "throats.vtu"]
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("summary.json")).unwrap(),
+        before
     );
 
     let file = dir.join("a_file");

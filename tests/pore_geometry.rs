@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 use wetgran::geometry::delaunay::LOCAL_EDGES;
 use wetgran::geometry::pore::{
     formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED,
-    CELL_POKE_THROUGH, FACE_NON_DELAUNAY,
+    CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
 };
 use wetgran::math::Vec3;
 
@@ -202,6 +202,30 @@ fn volume_balance_on_a_touching_cubic_lattice_box() {
     assert!(close(net.hull_volume(&pts), hull, 1e-13));
     assert!(close(net.total_grain_volume(), grains, 1e-12));
     assert!(close(net.total_pore_volume(), hull - grains, 1e-12));
+}
+
+/// The report's poke-through counts are the flagged faces and cells (a face or cell with two
+/// hit candidates counts once), on random packings with the lane finish (one radius).
+#[test]
+fn poke_through_counts_match_the_flags() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12_345);
+    let pts: Vec<[f64; 3]> = (0..3000)
+        .map(|_| [0; 3].map(|_| unif(&mut rng) * 10.0))
+        .collect();
+    for r in [0.3, 0.5, 0.8] {
+        let net = PoreNetwork::build(&pts, &vec![r; pts.len()]).unwrap();
+        let rep = net.last_refresh();
+        let faces = net.faces().flags.iter();
+        let cells = net.cells().flags.iter();
+        let f = faces.filter(|&&x| x & FACE_POKE_THROUGH != 0).count() as u32;
+        let c = cells.filter(|&&x| x & CELL_POKE_THROUGH != 0).count() as u32;
+        assert!(f > 100 && c > 100, "r {r}: {f} faces, {c} cells");
+        assert_eq!(
+            (rep.poke_through_faces, rep.poke_through_cells),
+            (f, c),
+            "r {r}"
+        );
+    }
 }
 
 /// The hull volume of integer points with one far outlier row (a missing decimal point, say)

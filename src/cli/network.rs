@@ -233,9 +233,16 @@ fn explain(e: RunError, s: &Spheres, path: &Path, origin: Origin) -> anyhow::Err
         RunError::Network(NetworkError::Delaunay(
             DelaunayError::Coplanar | DelaunayError::Collinear,
         )) => at(0, SphereErrorKind::Flat(s.pos.len())),
-        RunError::NearlyFlat { hull, relative } => {
-            at(0, SphereErrorKind::NearlyFlat { hull, relative })
-        }
+        RunError::NearlyFlat {
+            thickness,
+            relative,
+        } => at(
+            0,
+            SphereErrorKind::NearlyFlat {
+                thickness,
+                relative,
+            },
+        ),
         other => anyhow::Error::new(other).context(format!("network of {}", path.display())),
     }
 }
@@ -252,18 +259,20 @@ pub enum RunError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("centres in one plane up to rounding (hull volume {hull:e}, {relative:.1e} of the extent cubed)")]
-    NearlyFlat { hull: f64, relative: f64 },
+    #[error(
+        "centres in one plane: the hull is {thickness:e} thick, {relative:.1e} of the mean radius"
+    )]
+    NearlyFlat { thickness: f64, relative: f64 },
     #[error("{field} is not finite ({value}): the sizes overflow; change the length unit")]
     NonFinite { field: &'static str, value: f64 },
 }
 
-/// Hull volumes below this fraction of the hull area to the power 3/2 are centres in one plane
-/// up to rounding. The ratio is ≈ 0.07 for a cube, ≈ t / (2.8 L) for a slab of thickness t and
-/// width L (3.5e-6 for a monolayer with a jitter of 1e-3 R over 100 R) and ≈ √(w / L) for a
-/// needle; rounding leaves ≈ 1e-16. Unlike a ratio to the bounding box, a far outlier row does
-/// not make a packing look flat.
-const FLAT_RELATIVE: f64 = 1e-9;
+/// A hull thinner than this fraction of the mean grain radius (thickness = hull volume / hull
+/// area: about a third of the thickness for a slab) is centres in one plane: its cells are all
+/// flat, its grains poke through them and the pore volumes mean nothing. Rounding leaves
+/// ≈ 1e-16 of the size, a monolayer written with 6 decimals ≈ 1e-6; two layers of grains give
+/// ≈ R / 2, and a far outlier row only thickens the hull.
+const FLAT_RELATIVE: f64 = 1e-3;
 
 /// A sphere whose nearest neighbour is farther than this many times the median
 /// nearest-neighbour distance is reported as a likely bad row (a missing decimal point, a
@@ -274,8 +283,10 @@ const OUTLIER_FACTOR: f64 = 100.0;
 /// unless the input spans many orders of magnitude (an outlier row).
 const HULL_MISMATCH: f64 = 1e-9;
 
-/// Builds the network of the given spheres and writes all outputs into `out`: all four files
-/// or none (they are written under temporary names, then renamed together).
+/// Builds the network of the given spheres and writes all outputs into `out`: written under
+/// temporary names, then renamed into place with `summary.json` last (the old one removed
+/// first), so a folder with a `summary.json` has a complete set; a failed write leaves the old
+/// set and no temporary files.
 pub fn run_on_spheres(
     pos: &[Vec3],
     radius: &[f64],
@@ -315,11 +326,13 @@ pub fn run_on_spheres(
         .filter(|(_, &h)| h)
         .map(|(a, _)| a)
         .sum();
-    let relative = hull_volume / (hull_area * hull_area.sqrt());
+    let thickness = hull_volume / hull_area;
+    let mean_radius = radius.iter().sum::<f64>() / radius.len() as f64;
+    let relative = thickness / mean_radius;
     // NaN (zero hull area) counts as flat.
     if relative.is_nan() || relative <= FLAT_RELATIVE {
         return Err(RunError::NearlyFlat {
-            hull: hull_volume,
+            thickness,
             relative,
         });
     }
@@ -402,18 +415,33 @@ pub fn run_on_spheres(
     }
 
     let tmps = NAMES.map(|n| crate::io::vtk::tmp_path(&out.join(n)));
-    let written = write_outputs(&net, pos, radius, &hull, &tmps, &mut summary, t2);
-    if let Err(e) = written {
-        for t in &tmps {
-            let _ = std::fs::remove_file(t);
-        }
+    if let Err(e) = write_outputs(&net, pos, radius, &hull, &tmps, &mut summary, t2) {
+        remove_all(&tmps);
         return Err(e);
     }
-    for (t, n) in tmps.iter().zip(NAMES) {
+    // summary.json goes last and the old one first: a folder without it is incomplete.
+    match std::fs::remove_file(out.join("summary.json")) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            remove_all(&tmps);
+            return Err(io(&out.join("summary.json"))(e));
+        }
+        _ => {}
+    }
+    for (k, (t, n)) in tmps.iter().zip(NAMES).enumerate() {
         let path = out.join(n);
-        std::fs::rename(t, &path).map_err(io(&path))?;
+        if let Err(e) = std::fs::rename(t, &path) {
+            remove_all(&tmps[k..]);
+            return Err(io(&path)(e));
+        }
     }
     Ok(summary)
+}
+
+/// Removes the temporary files that exist of `tmps` (after a failed write or rename).
+fn remove_all(tmps: &[PathBuf]) {
+    for t in tmps {
+        let _ = std::fs::remove_file(t);
+    }
 }
 
 /// Spheres whose nearest neighbour (always joined to them by a Delaunay edge) is farther than

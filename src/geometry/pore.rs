@@ -873,6 +873,9 @@ impl PoreNetwork {
             }
         }
         let apex = apex.0;
+        if apex == NONE {
+            return f64::NAN; // non-finite positions
+        }
         let mut vol = 0.0;
         for &f in &hull {
             if t.faces[f as usize].contains(&apex) {

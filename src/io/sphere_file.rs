@@ -10,7 +10,7 @@
 //!   byte-order mark is skipped.
 //! - The text may be zstd-compressed (told by its magic bytes, whatever the name).
 //! - Numbers are finite, with a decimal point (not a comma). Nonzero coordinates and radii must
-//!   lie between [`VALUE_MIN`] and [`VALUE_MAX`] in magnitude, so that the exact geometric
+//!   lie between [`VALUE_MIN`] (1e-40) and [`VALUE_MAX`] (1e50) in magnitude, so that the exact geometric
 //!   predicates of the tetrahedralization neither underflow nor overflow (change the length
 //!   unit otherwise); radii are positive.
 //!
@@ -75,9 +75,9 @@ pub enum SphereErrorKind {
     #[error("column {column}: {text:?} is not a finite number")]
     NonFinite { column: &'static str, text: String },
     #[error(
-        "column {column}: {text} is out of range: nonzero values must lie between 1e-50 and 1e50 \
-         in magnitude (the exact geometric predicates would underflow or overflow); change the \
-         length unit"
+        "column {column}: {text} is out of range: nonzero values must lie between {VALUE_MIN:e} \
+         and {VALUE_MAX:e} in magnitude (the exact geometric predicates would underflow or \
+         overflow); change the length unit"
     )]
     OutOfRange { column: &'static str, text: String },
     #[error("radius {0} must be positive")]
@@ -91,10 +91,10 @@ pub enum SphereErrorKind {
     #[error("all {0} sphere centres are coplanar (or collinear): no tetrahedron can be formed")]
     Flat(usize),
     #[error(
-        "the sphere centres lie in one plane up to rounding (hull volume {hull:e}, {relative:.1e} \
-         of the hull area to the power 3/2): a pore network needs a 3D packing"
+        "the sphere centres lie in one plane: the hull is {thickness:e} thick (its volume over \
+         its area), {relative:.1e} of the mean radius; a pore network needs a 3D packing"
     )]
-    NearlyFlat { hull: f64, relative: f64 },
+    NearlyFlat { thickness: f64, relative: f64 },
 }
 
 /// First bytes of a zstd frame (RFC 8878 §3.1.1).

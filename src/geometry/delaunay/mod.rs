@@ -73,8 +73,8 @@ pub enum DelaunayError {
     Coplanar,
     #[error(
         "point {index} has a coordinate outside what the exact predicates take (nonzero \
-         magnitudes from 1e-50 to 1e50; their products would underflow or overflow): \
-         {coord:?}; change the length unit"
+         magnitudes from {COORD_MIN:e} to {COORD_MAX:e}; their products would underflow or \
+         overflow): {coord:?}; change the length unit"
     )]
     OutOfRange { index: u32, coord: [f64; 3] },
     /// A consistency check failed; this is a bug, reported instead of a panic.
@@ -85,11 +85,12 @@ pub enum DelaunayError {
 /// Largest coordinate magnitude [`Triangulation::build`] takes: the insphere determinant is of
 /// degree 5 in the coordinates, and (2 × 1e50)⁵ stays far below the largest double.
 pub const COORD_MAX: f64 = 1e50;
-/// Smallest nonzero coordinate magnitude [`Triangulation::build`] takes: below it the same
-/// products of coordinate differences underflow and the exact arithmetic is lost (a value of
-/// 1e-200 beside ordinary ones made the kernel's consistency checks fail). Simulation
-/// positions never come near it.
-pub const COORD_MIN: f64 = 1e-50;
+/// Smallest nonzero coordinate magnitude [`Triangulation::build`] takes: below it the
+/// products of coordinate differences in the exact predicates (and their error terms, another
+/// factor 2⁻¹⁰⁶ or so) underflow and the exact arithmetic is lost. A value of 1e-200 beside
+/// ordinary ones made the kernel's consistency checks fail, and so did lattices of spacing up
+/// to 2.7e-49; this leaves nine orders of margin. Simulation positions never come near it.
+pub const COORD_MIN: f64 = 1e-40;
 
 /// Topology of a Delaunay tetrahedralization: cells, faces, edges and their adjacency.
 ///
