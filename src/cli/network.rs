@@ -353,8 +353,8 @@ pub fn run_on_spheres(
     }
     let far = outliers(&net);
     if !far.is_empty() {
-        let name = |i: u32| match &opts.lines {
-            Some(l) => format!("line {}", l[i as usize]),
+        let name = |i: u32| match opts.lines.as_ref().and_then(|l| l.get(i as usize)) {
+            Some(line) => format!("line {line}"),
             None => format!("sphere {i}"),
         };
         let list: Vec<String> = far.iter().take(10).map(|&i| name(i)).collect();
