@@ -234,11 +234,23 @@ fn poke_through_counts_match_the_flags() {
 #[test]
 fn hull_volume_is_exact_with_a_far_outlier() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    for far in [1e6, 1e9, 1e12] {
+    // One outlier, then two in different directions (the faces around the one that is not
+    // the apex are long and thin; its cones are large).
+    for (far, two) in [
+        (1e6, false),
+        (1e9, false),
+        (1e12, false),
+        (1e9, true),
+        (1e12, true),
+    ] {
         let mut pts: Vec<[f64; 3]> = (0..60)
             .map(|_| [0; 3].map(|_| (unif(&mut rng) * 1000.0).floor()))
             .collect();
+        // The farthest one last, the other first (lowest id, so first in the stored cells).
         pts.push([far; 3]);
+        if two {
+            pts.insert(0, [-far / 2.0, far / 4.0, 300.0]);
+        }
         let net = PoreNetwork::build(&pts, &vec![1.0; pts.len()]).unwrap();
         let t = net.topology();
         let six: i128 = t

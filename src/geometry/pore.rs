@@ -842,9 +842,11 @@ impl PoreNetwork {
     /// face (towards a far outlier) still has an accurate normal; and the apex is the hull
     /// vertex farthest from the hull's vertex centroid, so the cones of the faces around a far
     /// outlier vanish instead of cancelling. For 50 random points in a box of side 10 and one
-    /// at (1e12, 1e12, 1e12), cones from the centroid gave 5.0e16 against the exact 5.8e13;
+    /// at (1e12, 1e12, 1e12), cones from the centroid gave 5.0e16 against the exact 5.8e13.
     /// `tests/pore_geometry.rs` checks 1e-14 against the exact volume of integer points with
-    /// such an outlier at 1e6 to 1e12 (cones from the centroid fail it at 1e6).
+    /// one or two such outliers: it fails with cones from the centroid (the old code at 1e6,
+    /// this formula at 1e9) and with the base at the face's first vertex; an apex at the first
+    /// hull vertex instead of the farthest one passes it.
     pub fn hull_volume<P: Point3>(&self, pos: &[P]) -> f64 {
         /// Even permutations bringing slot b to the front: the determinant keeps its sign.
         const TO_FRONT: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]];
