@@ -46,10 +46,19 @@ pub struct Args {
 }
 
 fn parse_wall_distance(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        Ok(x) => Err(format!("{x} is not a finite distance ≥ 0")),
-        Err(e) => Err(format!("expected a number of radii: {e}")),
+    let x = s
+        .trim()
+        .parse::<f64>()
+        .map_err(|e| format!("expected a number of radii: {e}"))?;
+    check_wall_distance(x)
+}
+
+/// A wall distance is a finite number of radii ≥ 0 (also for [`Args`] built in code).
+fn check_wall_distance(x: f64) -> Result<f64, String> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{x} is not a finite distance ≥ 0"))
     }
 }
 
@@ -134,7 +143,7 @@ enum Origin {
 
 /// `wetgran network`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    if let Err(e) = parse_wall_distance(&args.wall_distance.to_string()) {
+    if let Err(e) = check_wall_distance(args.wall_distance) {
         anyhow::bail!("--wall-distance: {e}");
     }
     // Read once: the input may be a pipe, which cannot be opened again after a look at its
@@ -293,17 +302,13 @@ pub fn run_on_spheres(
     out: &Path,
     opts: &NetworkOptions,
 ) -> Result<Summary, RunError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| RunError::Io { path, source }
-    };
     // A bad --out is reported before the work, not after it; so is an output name taken by a
     // directory (its rename would fail after the others had replaced their files).
     const NAMES: [&str; 4] = ["network.vtu", "throats.vtu", "cells.csv", "summary.json"];
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
     let probe = crate::io::vtk::tmp_path(&out.join("summary.json"));
-    std::fs::write(&probe, b"").map_err(io(&probe))?;
-    std::fs::remove_file(&probe).map_err(io(&probe))?;
+    std::fs::write(&probe, b"").map_err(io_error(&probe))?;
+    std::fs::remove_file(&probe).map_err(io_error(&probe))?;
     for n in NAMES {
         let path = out.join(n);
         if path.is_dir() {
@@ -423,7 +428,7 @@ pub fn run_on_spheres(
     match std::fs::remove_file(out.join("summary.json")) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             remove_all(&tmps);
-            return Err(io(&out.join("summary.json"))(e));
+            return Err(io_error(&out.join("summary.json"))(e));
         }
         _ => {}
     }
@@ -431,10 +436,16 @@ pub fn run_on_spheres(
         let path = out.join(n);
         if let Err(e) = std::fs::rename(t, &path) {
             remove_all(&tmps[k..]);
-            return Err(io(&path)(e));
+            return Err(io_error(&path)(e));
         }
     }
     Ok(summary)
+}
+
+/// The error of a failed file operation on `path`.
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError {
+    let path = path.to_path_buf();
+    move |source| RunError::Io { path, source }
 }
 
 /// Removes the temporary files that exist of `tmps` (after a failed write or rename).
@@ -474,10 +485,6 @@ fn write_outputs(
     summary: &mut Summary,
     t2: Instant,
 ) -> Result<(), RunError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| RunError::Io { path, source }
-    };
     let topo = net.topology();
     let points: Vec<[f64; 3]> = pos.iter().map(|p| [p.x, p.y, p.z]).collect();
     let c = net.cells();
@@ -515,12 +522,12 @@ fn write_outputs(
             s[0], s[1], s[2], s[3], c.volume[i], c.pore_volume[i]
         );
     }
-    std::fs::write(&tmps[2], csv.as_bytes()).map_err(io(&tmps[2]))?;
+    std::fs::write(&tmps[2], csv.as_bytes()).map_err(io_error(&tmps[2]))?;
 
     summary.timing_s.write = t2.elapsed().as_secs_f64();
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io {
         path: tmps[3].clone(),
         source: std::io::Error::other(e),
     })?;
-    std::fs::write(&tmps[3], json.as_bytes()).map_err(io(&tmps[3]))
+    std::fs::write(&tmps[3], json.as_bytes()).map_err(io_error(&tmps[3]))
 }

@@ -303,21 +303,16 @@ impl PokeQueue {
     /// refresh: paired medians 0.979–0.982 on the EPYC VM).
     #[inline(always)]
     pub fn push(&mut self, j: usize, mask: u8, r: [f64; 4]) {
-        let m = usize::from(mask & 15);
         self.radii[j] = r;
-        // `len` ≤ 4 j ≤ PQ − 4 here (at most 4 entries per lane), so `min` never binds; it
-        // only spares the bounds check.
-        let k = self.len.min(PQ);
-        let lane = ((j as u32) << 2) * 0x0101_0101;
-        let e = u32::from_le_bytes(CANDIDATE_SLOTS[m]) | lane;
-        self.entry[k..k + 4].copy_from_slice(&e.to_le_bytes());
-        self.len += usize::from(CANDIDATE_COUNT[m]);
+        self.push_slots(j, mask);
     }
 
     /// [`PokeQueue::push`] without the radii (the caller's lanes know them).
     #[inline(always)]
     pub fn push_slots(&mut self, j: usize, mask: u8) {
         let m = usize::from(mask & 15);
+        // `len` ≤ 4 j ≤ PQ − 4 here (at most 4 entries per lane), so `min` never binds; it
+        // only spares the bounds check.
         let k = self.len.min(PQ);
         let lane = ((j as u32) << 2) * 0x0101_0101;
         let e = u32::from_le_bytes(CANDIDATE_SLOTS[m]) | lane;
