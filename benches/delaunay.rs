@@ -36,7 +36,8 @@
 //! `lattice-build5k`, `lattice-build100k`, `lattice-refresh5k`, e.g.
 //! `valgrind --tool=callgrind $CARGO_TARGET_DIR/release/deps/delaunay-<hash> build5k`.
 //! `*refresh5k` builds (outside the measurement when callgrind is run with
-//! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2) and refreshes once.
+//! `--toggle-collect=*refresh_avx2*`, or `*refresh_baseline*` without AVX2; valgrind hides
+//! AVX-512 from the program, so the AVX-512 build cannot be counted) and refreshes once.
 //! `region5k` builds the CD network and runs one region step at ε_A = 1 % (with
 //! `--toggle-collect=*refresh_avx2*` callgrind counts the build's full refresh and the region
 //! refresh). For `perf record`: `region5k-perf` runs 2 000 region steps, `refresh5k-perf`
@@ -48,7 +49,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
 use wetgran::geometry::delaunay::Triangulation;
-use wetgran::geometry::pore::{PoreNetwork, WallExclusion, WallPlane};
+use wetgran::geometry::pore::{PoreNetwork, RefreshIsa, WallExclusion, WallPlane};
 
 fn unif(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
@@ -285,47 +286,44 @@ fn time_builds(what: &str, pts: &[[f64; 3]], reps: usize) {
     );
 }
 
-/// Refreshes at the moved and at the built positions, each with the dispatched build (AVX2
-/// where the CPU has it) and the baseline build, whose results are the same bits; interleaved
-/// so machine noise hits all four alike.
+/// Refreshes at the moved and at the built positions, each with every instruction-set build
+/// this CPU runs (baseline, AVX2, AVX-512; `refresh` takes the widest), whose results are the
+/// same bits; interleaved so machine noise hits them all alike.
 fn time_refreshes(what: &str, c: &mut RefreshCase, reps: usize) {
-    #[cfg(target_arch = "x86_64")]
-    let avx2 = std::arch::is_x86_feature_detected!("avx2");
-    #[cfg(not(target_arch = "x86_64"))]
-    let avx2 = false;
-    let mut times: [Vec<f64>; 4] = Default::default();
+    let isas: Vec<RefreshIsa> = RefreshIsa::ALL
+        .into_iter()
+        .filter(|i| i.available())
+        .collect();
+    let ni = isas.len();
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); 2 * ni];
     let mut reports = [None; 2];
-    for r in 0..4 * reps {
-        let (at, portable) = ((r / 2) % 2, r % 2 == 1);
+    for r in 0..2 * ni * reps {
+        let (at, k) = ((r / ni) % 2, r % ni);
         let p = if at == 0 { &c.moved } else { &c.built };
         let t0 = Instant::now();
-        let report = if portable {
-            c.net.refresh_portable(p, &c.radius)
-        } else {
-            c.net.refresh(p, &c.radius)
-        };
-        times[2 * at + usize::from(portable)].push(t0.elapsed().as_secs_f64());
+        let report = c.net.refresh_isa(p, &c.radius, isas[k]);
+        times[at * ni + k].push(t0.elapsed().as_secs_f64());
         reports[at] = Some(std::hint::black_box(report).expect("valid input"));
     }
     let t = c.net.topology();
     let (nc, nf, ne) = (t.num_cells(), t.num_faces(), t.num_edges());
-    for (k, times) in times.into_iter().enumerate() {
-        let (at, portable) = (k / 2, k % 2 == 1);
+    for (slot, times) in times.into_iter().enumerate() {
+        let (at, isa) = (slot / ni, isas[slot % ni]);
         let (lo, med, hi) = stats(times);
-        let isa = match (portable, avx2) {
-            (true, _) => "baseline build",
-            (false, true) => "AVX2 build",
-            (false, false) => "dispatched",
-        };
         let pos = if at == 0 { "moved" } else { "as built" };
+        let widest = if isa == RefreshIsa::detect() {
+            ", what refresh takes here"
+        } else {
+            ""
+        };
         println!(
-            "pore refresh    n={:>6} {what:<20} {pos:<9} {nc:>6} cells {nf:>6} faces {ne:>6} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms  ({isa})",
+            "pore refresh    n={:>6} {what:<20} {pos:<9} {nc:>6} cells {nf:>6} faces {ne:>6} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms  ({isa} build{widest})",
             c.built.len(),
             lo * 1e3,
             med * 1e3,
             hi * 1e3
         );
-        if !portable {
+        if slot % ni == ni - 1 {
             println!("                report: {:?}", reports[at].unwrap());
         }
     }
@@ -398,7 +396,10 @@ fn time_region(c: &mut RefreshCase, reps: usize) {
             hi * 1e3
         );
     }
-    println!("                region {size:?}, eligible cells {n_el}");
+    println!(
+        "                {} build; region {size:?}, eligible cells {n_el}",
+        RefreshIsa::detect()
+    );
     println!("                region report: {rep:?}; eligible defects {d:?}");
 }
 

@@ -8,7 +8,9 @@
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wetgran::geometry::delaunay::Triangulation;
-use wetgran::geometry::pore::{PoreNetwork, WallExclusion, WallPlane, FACE_NON_DELAUNAY};
+use wetgran::geometry::pore::{
+    PoreError, PoreNetwork, RefreshIsa, WallExclusion, WallPlane, FACE_NON_DELAUNAY,
+};
 
 /// FNV-1a over 64-bit words: simple, stable across platforms and Rust versions.
 struct Fnv(u64);
@@ -190,13 +192,16 @@ fn lattice_digest_is_unchanged() {
     assert_eq!(d, LATTICE);
 }
 
-/// The refresh's AVX2 build (what `refresh` runs where the CPU has AVX2) and its baseline
-/// build give the same bits, for equal and for unequal radii.
+/// Every instruction-set build of the refresh this CPU runs (baseline, AVX2, AVX-512; `refresh`
+/// takes the widest) gives the baseline build's bits, for equal and for unequal radii.
 #[test]
 fn simd_and_baseline_refresh_agree_bitwise() {
-    #[cfg(target_arch = "x86_64")]
-    if !std::arch::is_x86_feature_detected!("avx2") {
-        eprintln!("no AVX2 on this CPU: both sides run the baseline build");
+    let isas: Vec<RefreshIsa> = RefreshIsa::ALL
+        .into_iter()
+        .filter(|i| i.available())
+        .collect();
+    if isas.len() < RefreshIsa::ALL.len() {
+        eprintln!("this CPU runs only the builds {isas:?}");
     }
     for (n, seed, poly) in [(5_000, 42, false), (3_000, 43, true)] {
         let pts = packing(n, seed);
@@ -212,8 +217,7 @@ fn simd_and_baseline_refresh_agree_bitwise() {
             })
             .collect();
         let tri = Triangulation::build(&pts).expect("triangulates");
-        let mut a = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
-        let mut b = a.clone();
+        let built = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
         let moved: Vec<[f64; 3]> = pts
             .iter()
             .map(|p| {
@@ -221,18 +225,49 @@ fn simd_and_baseline_refresh_agree_bitwise() {
                 [p[0] + d(), p[1] + d(), p[2] + d()]
             })
             .collect();
-        let ra = a.refresh(&moved, &radius).expect("refresh");
-        let rb = b.refresh_portable(&moved, &radius).expect("refresh");
-        assert_eq!(ra, rb);
+        let mut base = built.clone();
+        let rb = base
+            .refresh_isa(&moved, &radius, RefreshIsa::Baseline)
+            .expect("refresh");
         assert!(
-            ra.non_delaunay_faces > 0 && ra.poke_through_cells > 0,
-            "{ra:?}"
+            rb.non_delaunay_faces > 0 && rb.poke_through_cells > 0,
+            "{rb:?}"
         );
-        let (mut ha, mut hb) = (Fnv::new(), Fnv::new());
-        net_digest(&a, &mut ha);
-        net_digest(&b, &mut hb);
-        assert_eq!(ha.0, hb.0, "n = {n}, polydisperse = {poly}");
+        let mut hb = Fnv::new();
+        net_digest(&base, &mut hb);
+        for &isa in &isas {
+            let mut a = built.clone();
+            let ra = a.refresh_isa(&moved, &radius, isa).expect("refresh");
+            assert_eq!(ra, rb, "{isa}");
+            let mut ha = Fnv::new();
+            net_digest(&a, &mut ha);
+            assert_eq!(ha.0, hb.0, "{isa}: n = {n}, polydisperse = {poly}");
+        }
+        // `refresh` takes the widest build.
+        let mut w = built.clone();
+        w.refresh(&moved, &radius).expect("refresh");
+        let mut hw = Fnv::new();
+        net_digest(&w, &mut hw);
+        assert_eq!(hw.0, hb.0);
     }
+}
+
+/// Asking for a build the CPU lacks is an error, not a silent fallback.
+#[test]
+fn unavailable_isa_is_an_error() {
+    let pts = packing(200, 5);
+    let radius = vec![1.0; pts.len()];
+    let tri = Triangulation::build(&pts).expect("triangulates");
+    let mut net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
+    for isa in RefreshIsa::ALL {
+        let r = net.refresh_isa(&pts, &radius, isa);
+        if isa.available() {
+            assert!(r.is_ok(), "{isa}: {r:?}");
+        } else {
+            assert_eq!(r, Err(PoreError::IsaUnavailable(isa)));
+        }
+    }
+    assert!(RefreshIsa::Baseline.available());
 }
 
 /// A real packing (tests/data: 5 000 grains of a Contact Dynamics compaction in six walls, and
@@ -258,25 +293,36 @@ fn cd_packing_digest_is_unchanged() {
     topo_digest(&tri, &mut h);
     let mut net = PoreNetwork::new(tri, &e0, &radius).expect("valid radii");
     net_digest(&net, &mut h);
-    let mut portable = net.clone();
+    let isas: Vec<RefreshIsa> = RefreshIsa::ALL
+        .into_iter()
+        .filter(|i| i.available())
+        .collect();
+    let mut other: Vec<PoreNetwork> = isas.iter().map(|_| net.clone()).collect();
     for p in [&e1, &e0] {
-        let r = net.refresh(p, &radius).expect("refresh");
-        assert_eq!(r, portable.refresh_portable(p, &radius).expect("refresh"));
+        let r = net
+            .refresh_isa(p, &radius, RefreshIsa::Baseline)
+            .expect("refresh");
         net_digest(&net, &mut h);
-        let mut hp = Fnv::new();
-        net_digest(&portable, &mut hp);
         let mut hn = Fnv::new();
         net_digest(&net, &mut hn);
-        assert_eq!(hn.0, hp.0, "AVX2 and baseline refresh differ");
+        for (o, &isa) in other.iter_mut().zip(&isas) {
+            assert_eq!(r, o.refresh_isa(p, &radius, isa).expect("refresh"));
+            let mut ho = Fnv::new();
+            net_digest(o, &mut ho);
+            assert_eq!(hn.0, ho.0, "{isa} and baseline refresh differ");
+        }
     }
     // The case is as hard as described: at ε_A = 1 % cells have inverted and faces have
     // stopped being Delaunay, and poke-through cells are common at both strains.
-    net.refresh(&e1, &radius).expect("refresh");
-    portable.refresh_portable(&e1, &radius).expect("refresh");
+    net.refresh_isa(&e1, &radius, RefreshIsa::Baseline)
+        .expect("refresh");
+    for (o, &isa) in other.iter_mut().zip(&isas) {
+        o.refresh_isa(&e1, &radius, isa).expect("refresh");
+        assert_eq!(net.faces().flags, o.faces().flags, "{isa}");
+    }
     let r = net.last_refresh();
     // Every face's non-Delaunay flag is the exact per-face answer (thousands of these faces
-    // go through the queued exact path here), in both ISA builds.
-    assert_eq!(net.faces().flags, portable.faces().flags);
+    // go through the queued exact path here), in every ISA build (the same flags, above).
     for (f, &fl) in net.faces().flags.iter().enumerate() {
         assert_eq!(
             fl & FACE_NON_DELAUNAY != 0,

@@ -4,7 +4,7 @@
 
 use wetgran::geometry::delaunay::NONE;
 use wetgran::geometry::pore::{
-    PoreNetwork, WallExclusion, WallPlane, CELL_INVERTED, FACE_NON_DELAUNAY,
+    PoreNetwork, RefreshIsa, WallExclusion, WallPlane, CELL_INVERTED, FACE_NON_DELAUNAY,
 };
 
 mod common;
@@ -118,14 +118,18 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let mut full = built.clone();
     full.update_eligibility(&e1, &walls, excl).unwrap();
     let mut region = full.clone();
-    let mut portable = full.clone();
+    let unrefreshed = full.clone();
     let rf = full.refresh(&e1, &radius).unwrap();
     let rr = region.refresh_region(&e1, &radius).unwrap();
-    portable.refresh_region_portable(&e1, &radius).unwrap();
-    assert!(
-        bytes(&portable) == bytes(&region),
-        "AVX2 and baseline region refresh differ"
-    );
+    // Every instruction-set build of the region refresh this CPU runs gives the same bytes.
+    for isa in RefreshIsa::ALL.into_iter().filter(|i| i.available()) {
+        let mut other = unrefreshed.clone();
+        assert_eq!(other.refresh_region_isa(&e1, &radius, isa).unwrap(), rr);
+        assert!(
+            bytes(&other) == bytes(&region),
+            "{isa} region refresh differs from the widest build's"
+        );
+    }
 
     let t = built.topology();
     let ve = region.vertex_eligible();

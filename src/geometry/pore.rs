@@ -66,6 +66,65 @@ pub enum PoreError {
     BadPosition { index: u32, value: [f64; 3] },
     #[error("wall plane {index}: normal {normal:?} is not a finite nonzero vector")]
     BadPlane { index: u32, normal: [f64; 3] },
+    #[error("the {0} build of the refresh needs instructions this CPU lacks")]
+    IsaUnavailable(RefreshIsa),
+}
+
+/// The instruction-set builds of [`PoreNetwork::refresh`]. They run the same operations, and
+/// IEEE operations round the same at any vector width while the compiler neither reassociates
+/// nor fuses them, so every build gives the same bits (`tests/network_digest.rs` compares
+/// every build the CPU runs). They differ in how many lanes an instruction takes: two
+/// (baseline x86-64, SSE2), four (AVX2) or eight (AVX-512). Measured on the AMD EPYC (Zen 4)
+/// VM, paired medians of 400 interleaved full refreshes of the CD packing: the AVX-512 build
+/// takes 0.87–0.88 of the AVX2 build's time (`benches/delaunay.md`, session 12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum RefreshIsa {
+    Baseline,
+    Avx2,
+    /// AVX-512 F, VL, DQ and BW.
+    Avx512,
+}
+
+impl RefreshIsa {
+    pub const ALL: [RefreshIsa; 3] = [RefreshIsa::Baseline, RefreshIsa::Avx2, RefreshIsa::Avx512];
+
+    /// The widest build this CPU runs: what [`PoreNetwork::refresh`] takes.
+    pub fn detect() -> RefreshIsa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+                && std::arch::is_x86_feature_detected!("avx512bw")
+            {
+                return RefreshIsa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return RefreshIsa::Avx2;
+            }
+        }
+        RefreshIsa::Baseline
+    }
+
+    /// Whether this CPU runs the build.
+    pub fn available(self) -> bool {
+        self <= RefreshIsa::detect()
+    }
+
+    /// Its name in reports: `baseline`, `AVX2`, `AVX-512`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RefreshIsa::Baseline => "baseline",
+            RefreshIsa::Avx2 => "AVX2",
+            RefreshIsa::Avx512 => "AVX-512",
+        }
+    }
+}
+
+impl std::fmt::Display for RefreshIsa {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// A wall plane n·x = c. [`WallPlane::new`] normalizes n so distances come out in length units.
@@ -523,7 +582,7 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, simd_refresh_available(), false)
+        self.refresh_with(pos, radius, RefreshIsa::detect(), false)
     }
 
     /// Recomputes the geometry of the liquid region only: the cells with at least three
@@ -546,45 +605,52 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, simd_refresh_available(), true)
+        self.refresh_with(pos, radius, RefreshIsa::detect(), true)
     }
 
-    /// [`PoreNetwork::refresh`] in the baseline instruction-set build whatever the CPU: the same
-    /// bits as the AVX2 build (public for the test and the benchmark that compare them).
+    /// [`PoreNetwork::refresh`] in the instruction-set build `isa` whatever the CPU's widest
+    /// (an error where the CPU lacks it): the same bits in every build (public for the tests and
+    /// the benchmark that compare them).
     #[doc(hidden)]
-    pub fn refresh_portable<P: Point3>(
+    pub fn refresh_isa<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
+        isa: RefreshIsa,
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, false, false)
+        self.refresh_with(pos, radius, isa, false)
     }
 
-    /// [`PoreNetwork::refresh_region`] in the baseline instruction-set build.
+    /// [`PoreNetwork::refresh_region`] in the instruction-set build `isa`, as
+    /// [`PoreNetwork::refresh_isa`].
     #[doc(hidden)]
-    pub fn refresh_region_portable<P: Point3>(
+    pub fn refresh_region_isa<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
+        isa: RefreshIsa,
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, false, true)
+        self.refresh_with(pos, radius, isa, true)
     }
 
     fn refresh_with<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
-        avx2: bool,
+        isa: RefreshIsa,
         region: bool,
     ) -> Result<RefreshReport, PoreError> {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
-        let rep = if avx2 {
-            // SAFETY: `avx2` is true only when the CPU has AVX2 (`simd_refresh_available`).
-            unsafe { self.refresh_avx2(pos, radius, region) }
-        } else {
-            self.refresh_baseline(pos, radius, region)
+        if !isa.available() {
+            return Err(PoreError::IsaUnavailable(isa));
+        }
+        let rep = match isa {
+            RefreshIsa::Baseline => self.refresh_baseline(pos, radius, region),
+            // SAFETY: the CPU has the build's instructions (`RefreshIsa::available`).
+            RefreshIsa::Avx2 => unsafe { self.refresh_avx2(pos, radius, region) },
+            RefreshIsa::Avx512 => unsafe { self.refresh_avx512(pos, radius, region) },
         };
         self.last = rep;
         Ok(rep)
@@ -617,6 +683,21 @@ impl PoreNetwork {
         self.refresh_radii(pos, radius, region, true)
     }
 
+    /// The refresh compiled with AVX-512 (F, VL, DQ, BW): eight lanes per instruction, and byte
+    /// lanes for the flags. The same code as `refresh_avx2`, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl,avx512dq,avx512bw")]
+    #[inline(never)]
+    fn refresh_avx512<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        region: bool,
+    ) -> RefreshReport {
+        self.refresh_radii(pos, radius, region, true)
+    }
+
+    // Never called off x86-64 (`RefreshIsa::detect` says baseline there).
     #[cfg(not(target_arch = "x86_64"))]
     unsafe fn refresh_avx2<P: Point3>(
         &mut self,
@@ -627,9 +708,19 @@ impl PoreNetwork {
         self.refresh_radii(pos, radius, region, false)
     }
 
+    #[cfg(not(target_arch = "x86_64"))]
+    unsafe fn refresh_avx512<P: Point3>(
+        &mut self,
+        pos: &[P],
+        radius: &[f64],
+        region: bool,
+    ) -> RefreshReport {
+        self.refresh_radii(pos, radius, region, false)
+    }
+
     /// One radius for every grain (the common monodisperse case): the passes read it as a
-    /// constant instead of gathering it per vertex, and with `avx2` (the AVX2 build)
-    /// the full refresh also finishes its faces and cells lane-wise for that radius
+    /// constant instead of gathering it per vertex, and with `wide` (the AVX2 and AVX-512
+    /// builds) the full refresh also finishes its faces and cells lane-wise for that radius
     /// ([`lanes::face_finish_lanes`], [`lanes::cell_finish_lanes`]). Same values, so the same
     /// bits.
     #[inline(always)]
@@ -638,11 +729,11 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
         region: bool,
-        avx2: bool,
+        wide: bool,
     ) -> RefreshReport {
         match radius.first() {
             Some(&r0) if radius.iter().all(|&r| r == r0) => {
-                let lane_finish = if avx2 { Some(r0) } else { None };
+                let lane_finish = if wide { Some(r0) } else { None };
                 self.refresh_scope(pos, move |_| r0, lane_finish, region)
             }
             _ => self.refresh_scope(pos, |v| radius[v as usize], None, region),
@@ -935,18 +1026,6 @@ pub enum NetworkError {
     Delaunay(#[from] crate::geometry::delaunay::DelaunayError),
     #[error(transparent)]
     Pore(#[from] PoreError),
-}
-
-/// Whether [`PoreNetwork::refresh`] takes its AVX2 build (detected once, then a cached load).
-fn simd_refresh_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
 }
 
 fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreError> {
