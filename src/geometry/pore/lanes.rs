@@ -4,8 +4,9 @@
 //! Why: the arithmetic, ≈ 250 scalar floating-point operations and one `atan2` per cell, was the
 //! largest part of the cell pass. Gathering a chunk of cells into lane arrays first lets the
 //! compiler run it for several cells per SIMD instruction (2 lanes in the baseline x86-64 build,
-//! 4 in the AVX2 build; measured: 2.29 → 2.00 ms per refresh of 29 856 cells with AVX2, about
-//! the same without, and 33.5 → 23.1 M instructions). The lane loop calls the
+//! 4 in the AVX2 build, 8 in the AVX-512 build; measured: 2.29 → 2.00 ms per refresh of 29 856
+//! cells with AVX2, about the same without, and 33.5 → 23.1 M instructions; the AVX-512 build
+//! then takes 0.85–0.88 of the AVX2 build's time on a Zen 4 CPU). The lane loop calls the
 //! very functions the scalar formulas use ([`formulas::circumcentre`],
 //! [`formulas::solid_angle_product`], …) and fdlibm's `atan2` in branch-free form
 //! ([`fdlibm_atan2`], bitwise `libm::atan2`); vector lanes round like scalar operations and the
