@@ -75,8 +75,8 @@ pub enum PoreError {
 /// nor fuses them, so every build gives the same bits (`tests/network_digest.rs` compares
 /// every build the CPU runs). They differ in how many lanes an instruction takes: two
 /// (baseline x86-64, SSE2), four (AVX2) or eight (AVX-512). Measured on the AMD EPYC (Zen 4)
-/// VM, paired medians of 400 interleaved full refreshes of the CD packing: the AVX-512 build
-/// takes 0.87–0.88 of the AVX2 build's time (`benches/delaunay.md`, session 12).
+/// VM, full refreshes of the CD packing interleaved in one process: the AVX-512 build takes
+/// 0.85–0.88 of the AVX2 build's time (`benches/delaunay.md`, session 12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum RefreshIsa {
     Baseline,
@@ -92,7 +92,10 @@ impl RefreshIsa {
     pub fn detect() -> RefreshIsa {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f")
+            // AVX2 too: the AVX-512 build is compiled with it (every AVX-512 CPU has it,
+            // but the build must not rely on that for safety).
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("avx512f")
                 && std::arch::is_x86_feature_detected!("avx512vl")
                 && std::arch::is_x86_feature_detected!("avx512dq")
                 && std::arch::is_x86_feature_detected!("avx512bw")
