@@ -650,10 +650,13 @@ impl PoreNetwork {
             return Err(PoreError::IsaUnavailable(isa));
         }
         let rep = match isa {
-            RefreshIsa::Baseline => self.refresh_baseline(pos, radius, region),
             // SAFETY: the CPU has the build's instructions (`RefreshIsa::available`).
+            #[cfg(target_arch = "x86_64")]
             RefreshIsa::Avx2 => unsafe { self.refresh_avx2(pos, radius, region) },
+            #[cfg(target_arch = "x86_64")]
             RefreshIsa::Avx512 => unsafe { self.refresh_avx512(pos, radius, region) },
+            // Off x86-64 only the baseline build is available (`RefreshIsa::detect`).
+            _ => self.refresh_baseline(pos, radius, region),
         };
         self.last = rep;
         Ok(rep)
@@ -698,27 +701,6 @@ impl PoreNetwork {
         region: bool,
     ) -> RefreshReport {
         self.refresh_radii(pos, radius, region, true)
-    }
-
-    // Never called off x86-64 (`RefreshIsa::detect` says baseline there).
-    #[cfg(not(target_arch = "x86_64"))]
-    unsafe fn refresh_avx2<P: Point3>(
-        &mut self,
-        pos: &[P],
-        radius: &[f64],
-        region: bool,
-    ) -> RefreshReport {
-        self.refresh_radii(pos, radius, region, false)
-    }
-
-    #[cfg(not(target_arch = "x86_64"))]
-    unsafe fn refresh_avx512<P: Point3>(
-        &mut self,
-        pos: &[P],
-        radius: &[f64],
-        region: bool,
-    ) -> RefreshReport {
-        self.refresh_radii(pos, radius, region, false)
     }
 
     /// One radius for every grain (the common monodisperse case): the passes read it as a
