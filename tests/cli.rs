@@ -54,6 +54,10 @@ fn run_digest_info_resume() {
     let digest = summary["final_digest"].as_str().unwrap().to_string();
     assert_eq!(digest.len(), 64);
     assert!(summary["wall_seconds"]["stages"]["nlgs"].as_f64().unwrap() > 0.0);
+    assert_eq!(
+        summary["pore_refresh_build"],
+        wetgran::geometry::pore::RefreshIsa::detect().name()
+    );
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert_eq!(
         series.lines().count(),

@@ -444,6 +444,9 @@ impl Runner {
             "error": error,
             "final_digest": hex(&world_digest(&self.world)),
             "section_digests": sections,
+            // Which build of the pore-network refresh timed the liquid stage (every build
+            // gives the same bits; README, Determinism contract).
+            "pore_refresh_build": crate::geometry::pore::RefreshIsa::detect().name(),
             "wall_seconds": {
                 "total": t0.elapsed().as_secs_f64(),
                 "stages": timers,
