@@ -290,10 +290,7 @@ fn time_builds(what: &str, pts: &[[f64; 3]], reps: usize) {
 /// this CPU runs (baseline, AVX2, AVX-512; `refresh` takes the widest), whose results are the
 /// same bits; interleaved so machine noise hits them all alike.
 fn time_refreshes(what: &str, c: &mut RefreshCase, reps: usize) {
-    let isas: Vec<RefreshIsa> = RefreshIsa::ALL
-        .into_iter()
-        .filter(|i| i.available())
-        .collect();
+    let isas = RefreshIsa::all_available();
     let ni = isas.len();
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); 2 * ni];
     let mut reports = [None; 2];

@@ -196,10 +196,7 @@ fn lattice_digest_is_unchanged() {
 /// takes the widest) gives the baseline build's bits, for equal and for unequal radii.
 #[test]
 fn simd_and_baseline_refresh_agree_bitwise() {
-    let isas: Vec<RefreshIsa> = RefreshIsa::ALL
-        .into_iter()
-        .filter(|i| i.available())
-        .collect();
+    let isas = RefreshIsa::all_available();
     if isas.len() < RefreshIsa::ALL.len() {
         eprintln!("this CPU runs only the builds {isas:?}");
     }
@@ -293,10 +290,7 @@ fn cd_packing_digest_is_unchanged() {
     topo_digest(&tri, &mut h);
     let mut net = PoreNetwork::new(tri, &e0, &radius).expect("valid radii");
     net_digest(&net, &mut h);
-    let isas: Vec<RefreshIsa> = RefreshIsa::ALL
-        .into_iter()
-        .filter(|i| i.available())
-        .collect();
+    let isas = RefreshIsa::all_available();
     let mut other: Vec<PoreNetwork> = isas.iter().map(|_| net.clone()).collect();
     for p in [&e1, &e0] {
         let r = net

@@ -122,7 +122,7 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     let rf = full.refresh(&e1, &radius).unwrap();
     let rr = region.refresh_region(&e1, &radius).unwrap();
     // Every instruction-set build of the region refresh this CPU runs gives the same bytes.
-    for isa in RefreshIsa::ALL.into_iter().filter(|i| i.available()) {
+    for isa in RefreshIsa::all_available() {
         let mut other = unrefreshed.clone();
         assert_eq!(other.refresh_region_isa(&e1, &radius, isa).unwrap(), rr);
         assert!(

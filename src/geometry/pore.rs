@@ -109,9 +109,18 @@ impl RefreshIsa {
         RefreshIsa::Baseline
     }
 
-    /// Whether this CPU runs the build.
+    /// Whether this CPU runs the build. The builds are ordered so that a CPU that runs one
+    /// runs every build before it (`detect` asks for AVX2 before it picks AVX-512).
     pub fn available(self) -> bool {
         self <= RefreshIsa::detect()
+    }
+
+    /// The builds this CPU runs, baseline first (for tests and benchmarks that compare them).
+    pub fn all_available() -> Vec<RefreshIsa> {
+        RefreshIsa::ALL
+            .into_iter()
+            .filter(|i| i.available())
+            .collect()
     }
 
     /// Its name in reports: `baseline`, `AVX2`, `AVX-512`.
