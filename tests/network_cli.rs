@@ -19,6 +19,14 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// A fresh directory `name` holding `in.csv` with `content`: returns that file and DIR/out.
+fn input(name: &str, content: impl AsRef<[u8]>) -> (PathBuf, PathBuf) {
+    let dir = tmp(name);
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, content).unwrap();
+    (csv, dir.join("out"))
+}
+
 fn args(spheres: &Path, out: &Path) -> Args {
     Args {
         spheres: spheres.to_path_buf(),
@@ -196,10 +204,7 @@ fn lattice_end_to_end_with_independent_readback() {
 
 #[test]
 fn walls_switch_off_eligibility_near_them() {
-    let dir = tmp("walls");
-    let csv = dir.join("spheres.csv");
-    std::fs::write(&csv, lattice_csv(6)).unwrap();
-    let out = dir.join("out");
+    let (csv, out) = input("walls", lattice_csv(6));
     let mut a = args(&csv, &out);
     // Walls touching the outer grains: x = -1 and x = 11; 2R = 2 excludes the outer layer only.
     a.walls = vec![parse("1,0,0,-1"), parse("1,0,0,11")];
@@ -216,10 +221,8 @@ fn parse(s: &str) -> wetgran::geometry::pore::WallPlane {
 }
 
 fn error_of(name: &str, content: &str) -> String {
-    let dir = tmp(name);
-    let csv = dir.join("in.csv");
-    std::fs::write(&csv, content).unwrap();
-    let e = run(&args(&csv, &dir.join("out"))).unwrap_err();
+    let (csv, out) = input(name, content);
+    let e = run(&args(&csv, &out)).unwrap_err();
     format!("{e:#}")
 }
 
@@ -319,10 +322,7 @@ fn zstd_compressed_csv_reads_like_plain_and_bad_data_is_named() {
 
 /// `cells.csv` of `run` on `content`, or the error.
 fn cells_of(name: &str, content: &[u8]) -> Result<String, String> {
-    let dir = tmp(name);
-    let csv = dir.join("in.csv");
-    std::fs::write(&csv, content).unwrap();
-    let out = dir.join("out");
+    let (csv, out) = input(name, content);
     run(&args(&csv, &out)).map_err(|e| format!("{e:#}"))?;
     Ok(std::fs::read_to_string(out.join("cells.csv")).unwrap())
 }
@@ -461,10 +461,7 @@ fn flat_input_is_refused_and_an_outlier_row_is_named() {
         ));
     }
     s.push_str("1e12,0.5,0.5,0.05\n");
-    let dir = tmp("outlier");
-    let csv = dir.join("in.csv");
-    std::fs::write(&csv, &s).unwrap();
-    let out = dir.join("out");
+    let (csv, out) = input("outlier", &s);
     run(&args(&csv, &out)).unwrap();
     let js: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
