@@ -35,24 +35,36 @@ REGION = re.compile(r"^pore refresh\s+n=\s*(\d+) (.+?)\s{2,}min ([\d.]+) ms")
 
 
 def parse(text):
-    """(case, n, minimum in ms, goal in ms or None) for each timed line of one run."""
+    """(case, n, minimum in ms, goal in ms or None) for each timed line of one run. A timed
+    line that none of the patterns reads is an error, so a change of the bench's output
+    format cannot drop a case from the summary unnoticed."""
     rows = []
     for line in text.splitlines():
-        m = BUILD.match(line)
-        if m:
-            n, what, t = int(m[1]), " ".join(m[2].split()), float(m[3])
-            rows.append((f"build   n={n:>6} {what}", n, t, GOAL_BUILD_MS if n == 5000 else None))
+        if not (line.startswith(("delaunay build", "pore refresh")) and " min " in line):
             continue
-        m = REFRESH.match(line)
-        if m:
-            n, what, t, isa = int(m[1]), " ".join(m[2].split()), float(m[3]), m[4]
-            rows.append((f"refresh n={n:>6} {what} [{isa}]", n, t, GOAL_REFRESH_MS))
-            continue
-        m = REGION.match(line)
-        if m:
-            n, what, t = int(m[1]), " ".join(m[2].split()), float(m[3])
-            rows.append((f"refresh n={n:>6} {what}", n, t, GOAL_REFRESH_MS))
+        before = len(rows)
+        parse_line(line, rows)
+        if len(rows) == before:
+            sys.exit(f"unrecognized timing line in the bench's output:\n{line}")
     return rows
+
+
+def parse_line(line, rows):
+    """Appends the row of one timed line to `rows`, if a pattern reads it."""
+    m = BUILD.match(line)
+    if m:
+        n, what, t = int(m[1]), " ".join(m[2].split()), float(m[3])
+        rows.append((f"build   n={n:>6} {what}", n, t, GOAL_BUILD_MS if n == 5000 else None))
+        return
+    m = REFRESH.match(line)
+    if m:
+        n, what, t, isa = int(m[1]), " ".join(m[2].split()), float(m[3]), m[4]
+        rows.append((f"refresh n={n:>6} {what} [{isa}]", n, t, GOAL_REFRESH_MS))
+        return
+    m = REGION.match(line)
+    if m:
+        n, what, t = int(m[1]), " ".join(m[2].split()), float(m[3])
+        rows.append((f"refresh n={n:>6} {what}", n, t, GOAL_REFRESH_MS))
 
 
 def bench_binary():
