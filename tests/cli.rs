@@ -54,9 +54,10 @@ fn run_digest_info_resume() {
     let digest = summary["final_digest"].as_str().unwrap().to_string();
     assert_eq!(digest.len(), 64);
     assert!(summary["wall_seconds"]["stages"]["nlgs"].as_f64().unwrap() > 0.0);
-    assert_eq!(
-        summary["pore_refresh_build"],
-        wetgran::geometry::pore::RefreshIsa::detect().name()
+    assert!(
+        summary["pore_refresh_build"].is_null(),
+        "a world without a pore network runs no refresh: {}",
+        summary["pore_refresh_build"]
     );
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert_eq!(
@@ -90,6 +91,38 @@ fn run_digest_info_resume() {
         serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s2["final_digest"].as_str().unwrap(), digest);
     assert_eq!(s2["first_step"], 100);
+
+    // The same checkpoint with a pore network attached: the resumed run refreshes it every
+    // step, and its summary names the refresh build that ran.
+    let ck = wetgran::io::checkpoint::load(&mid).unwrap();
+    let mut w = ck.world;
+    w.pores = Some(
+        wetgran::geometry::pore::PoreNetwork::build(&w.particles.pos, &w.particles.radius).unwrap(),
+    );
+    let h = &ck.header;
+    let header =
+        wetgran::io::checkpoint::header_for(&w, &h.scenario_name, &h.scenario_hash, &h.phase);
+    let with_net = dir.join("with_network.wgc");
+    let bytes = wetgran::io::checkpoint::encode(&header, &w, &ck.scenario_toml);
+    wetgran::io::checkpoint::write_atomic(&with_net, &bytes).unwrap();
+    let out3 = dir.join("with_network");
+    let (ok, _, err) = wetgran(&[
+        "resume",
+        with_net.to_str().unwrap(),
+        "--out",
+        out3.to_str().unwrap(),
+        "--until-step",
+        "110",
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let s3: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out3.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s3["steps"], 10);
+    assert_eq!(
+        s3["pore_refresh_build"],
+        wetgran::geometry::pore::RefreshIsa::detect().name()
+    );
 
     // A reader that closes the pipe before the output (`wetgran digest … | head -0`) ends the
     // command quietly with success, not with a panic.

@@ -204,7 +204,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     crate::outln!(
         "{} grains -> {} cells; hull volume {:.6}, grain volume in the hull {:.6}, pore volume \
-         {:.6} (sum of the per-cell pore volumes, {} cells clamped at 0: {:.6}); wrote {}",
+         {:.6} (hull - grains); the per-cell pore volumes, {} cells clamped at 0, sum to {:.6}; \
+         wrote {}",
         summary.grains,
         summary.cells,
         summary.hull_volume,

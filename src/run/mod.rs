@@ -444,9 +444,7 @@ impl Runner {
             "error": error,
             "final_digest": hex(&world_digest(&self.world)),
             "section_digests": sections,
-            // Which build of the pore-network refresh timed the liquid stage (every build
-            // gives the same bits; README, Determinism contract).
-            "pore_refresh_build": crate::geometry::pore::RefreshIsa::detect().name(),
+            "pore_refresh_build": pore_refresh_build(&self.world),
             "wall_seconds": {
                 "total": t0.elapsed().as_secs_f64(),
                 "stages": timers,
@@ -608,6 +606,17 @@ impl Runner {
 
 /// Mean and its standard error from `blocks` consecutive block means (None without data;
 /// the error is None with fewer samples than blocks).
+/// Which instruction-set build of the pore-network refresh the liquid stage ran (every build
+/// gives the same bits; README, Determinism contract), so that timings are compared only
+/// between runs of the same build: `None` (null in `summary.json`) when the world carries no
+/// pore network, i.e. no refresh ran at all.
+pub fn pore_refresh_build(world: &World) -> Option<&'static str> {
+    world
+        .pores
+        .as_ref()
+        .map(|_| crate::geometry::pore::RefreshIsa::detect().name())
+}
+
 pub fn block_mean(x: &[f64], blocks: usize) -> (Option<f64>, Option<f64>) {
     if x.is_empty() {
         return (None, None);
