@@ -22,11 +22,13 @@ pub mod formulas;
 mod lanes;
 mod passes;
 mod region;
+mod saved;
 
 use crate::geometry::delaunay::{Triangulation, NONE};
 use crate::math::Vec3;
 use passes::{Every, Ids};
 use region::{Eligible, Marked, Region};
+use saved::SavedNetwork;
 use serde::{Deserialize, Serialize};
 
 pub use formulas::{
@@ -383,80 +385,6 @@ pub struct PoreNetwork {
     /// Derived from `topo` and `vertex_eligible` (kept in step by `update_eligibility`).
     #[serde(skip_serializing)]
     region: Region,
-}
-
-/// The saved fields of a [`PoreNetwork`], in its serialization order.
-#[derive(Deserialize)]
-struct SavedNetwork {
-    topo: Triangulation,
-    face_far: Vec<u32>,
-    cells: CellArrays,
-    faces: FaceArrays,
-    edges: EdgeArrays,
-    vertex_eligible: Vec<bool>,
-    last: RefreshReport,
-}
-
-impl TryFrom<SavedNetwork> for PoreNetwork {
-    type Error = String;
-
-    /// Rebuilds the region after checking every id it reads, so that an inconsistent
-    /// network (a checkpoint that decodes but does not hold together) is an error, not a
-    /// panic.
-    fn try_from(s: SavedNetwork) -> Result<Self, String> {
-        let t = &s.topo;
-        let (nv, nc) = (t.num_vertices as usize, t.num_cells());
-        let bad = |what: &str| Err(format!("pore network: {what} out of range"));
-        if s.vertex_eligible.len() != nv {
-            return bad("vertex eligibility length");
-        }
-        if t.cells.iter().flatten().any(|&v| v as usize >= nv) {
-            return bad("cell vertex");
-        }
-        if t.face_cells
-            .iter()
-            .any(|&[a, b]| a as usize >= nc || (b != NONE && b as usize >= nc))
-        {
-            return bad("face cell");
-        }
-        if t.edges.iter().flatten().any(|&v| v as usize >= nv) {
-            return bad("edge vertex");
-        }
-        let offsets_ok = t.edge_ring_offsets.len() == t.num_edges() + 1
-            && t.edge_ring_offsets.windows(2).all(|w| w[0] <= w[1])
-            && t.edge_ring_offsets
-                .last()
-                .is_some_and(|&o| o as usize <= t.edge_ring.len());
-        if !offsets_ok || t.edge_ring.iter().any(|&c| c as usize >= nc) {
-            return bad("edge ring");
-        }
-        if t.faces.iter().flatten().any(|&v| v as usize >= nv) {
-            return bad("face vertex");
-        }
-        let (cells, faces, edges) = (s.cells, s.faces, s.edges);
-        let lengths = [
-            (cells.eligible.len(), nc),
-            (faces.eligible.len(), t.num_faces()),
-            (edges.eligible.len(), t.num_edges()),
-            (t.face_cells.len(), t.num_faces()),
-        ];
-        if lengths.iter().any(|&(a, b)| a != b) {
-            return bad("element array length");
-        }
-        let mut net = PoreNetwork {
-            topo: s.topo,
-            face_far: s.face_far,
-            cells,
-            faces,
-            edges,
-            vertex_eligible: s.vertex_eligible,
-            last: s.last,
-            region: Region::default(),
-        };
-        // The eligibility flags are recomputed with the region: the same values as saved.
-        net.rebuild_region();
-        Ok(net)
-    }
 }
 
 impl PoreNetwork {

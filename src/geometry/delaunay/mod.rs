@@ -22,6 +22,7 @@
 //! assert_eq!(t.num_cells(), 1);
 //! ```
 
+mod check;
 mod kernel;
 pub(crate) mod predicates;
 pub mod sort;
