@@ -1,5 +1,5 @@
-//! `wetgran network` end to end: outputs, an independent read-back of the .vtu files, and error
-//! messages that name the file and line.
+//! `wetgran network` end to end: outputs, a read-back of the .vtu files by an independent XML
+//! parser, and error messages that name the file and line.
 
 // Index loops over parallel arrays read more clearly than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
@@ -36,46 +36,105 @@ fn args(spheres: &Path, out: &Path) -> Args {
     }
 }
 
-/// Minimal VTU reader written for this test (string scanning, not the writer's code): returns
-/// the piece sizes and every DataArray's text content by Name.
+/// A VTU file read back by an independent XML parser (`roxmltree`, not the writer's code) and
+/// checked against the structure ParaView's reader expects of an ASCII UnstructuredGrid:
+/// `VTKFile type="UnstructuredGrid"` > `UnstructuredGrid` > one `Piece` with
+/// `NumberOfPoints`/`NumberOfCells`; `Points` with one 3-component array of one tuple per
+/// point; `Cells` with `connectivity`, `offsets` (strictly increasing, the last one the
+/// connectivity's length) and `types` (triangles 5 or tetrahedra 10, each with its number of
+/// points), every connectivity id a point; every `PointData` / `CellData` array one tuple of
+/// `NumberOfComponents` values per point / cell. Returns the sizes and every DataArray's type
+/// and values by name.
 struct Vtu {
     points: usize,
     cells: usize,
     arrays: BTreeMap<String, (String, Vec<String>)>,
 }
 
-fn attr(tag: &str, name: &str) -> Option<String> {
-    let key = format!("{name}=\"");
-    let i = tag.find(&key)? + key.len();
-    let j = tag[i..].find('"')? + i;
-    Some(tag[i..j].to_string())
+/// The element children of `n`.
+fn elements<'a, 'i>(n: roxmltree::Node<'a, 'i>) -> Vec<roxmltree::Node<'a, 'i>> {
+    n.children().filter(|c| c.is_element()).collect()
 }
 
 fn read_vtu(path: &Path) -> Vtu {
     let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.starts_with("<?xml"));
-    assert!(text.contains("<VTKFile type=\"UnstructuredGrid\""));
-    assert!(text.trim_end().ends_with("</VTKFile>"));
-    let piece_at = text.find("<Piece ").unwrap();
-    let piece = &text[piece_at..piece_at + text[piece_at..].find('>').unwrap()];
-    let points = attr(piece, "NumberOfPoints").unwrap().parse().unwrap();
-    let cells = attr(piece, "NumberOfCells").unwrap().parse().unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "VTKFile");
+    assert_eq!(root.attribute("type"), Some("UnstructuredGrid"));
+    assert!(root.attribute("version").is_some());
+    let grid = elements(root);
+    assert_eq!(grid.len(), 1);
+    assert_eq!(grid[0].tag_name().name(), "UnstructuredGrid");
+    let pieces = elements(grid[0]);
+    assert_eq!(pieces.len(), 1, "one Piece");
+    let piece = pieces[0];
+    assert_eq!(piece.tag_name().name(), "Piece");
+    let size = |name: &str| -> usize { piece.attribute(name).unwrap().parse().unwrap() };
+    let (points, cells) = (size("NumberOfPoints"), size("NumberOfCells"));
     let mut arrays = BTreeMap::new();
-    let mut rest = &text[..];
-    while let Some(i) = rest.find("<DataArray ") {
-        let close = i + rest[i..].find('>').unwrap();
-        let tag = &rest[i..close];
-        let end = close + rest[close..].find("</DataArray>").unwrap();
-        let body: Vec<String> = rest[close + 1..end]
-            .split_whitespace()
-            .map(str::to_string)
-            .collect();
-        let name = attr(tag, "Name").unwrap();
-        let ty = attr(tag, "type").unwrap();
-        assert_eq!(attr(tag, "format").as_deref(), Some("ascii"));
-        assert!(arrays.insert(name, (ty, body)).is_none(), "duplicate array");
-        rest = &rest[end..];
+    for section in elements(piece) {
+        let tuples = match section.tag_name().name() {
+            "Points" | "PointData" => points,
+            "Cells" | "CellData" => cells,
+            other => panic!("unexpected section {other}"),
+        };
+        for a in elements(section) {
+            assert_eq!(a.tag_name().name(), "DataArray");
+            assert_eq!(a.attribute("format"), Some("ascii"));
+            let name = a.attribute("Name").unwrap().to_string();
+            let ty = a.attribute("type").unwrap().to_string();
+            assert!(
+                ["Float64", "Float32", "Int64", "Int32", "UInt8"].contains(&ty.as_str()),
+                "{name}: type {ty}"
+            );
+            let comps: usize = a
+                .attribute("NumberOfComponents")
+                .map_or(1, |c| c.parse().unwrap());
+            let values: Vec<String> = a
+                .text()
+                .unwrap_or("")
+                .split_whitespace()
+                .map(str::to_string)
+                .collect();
+            let want = match (section.tag_name().name(), name.as_str()) {
+                ("Points", _) => {
+                    assert_eq!(comps, 3, "Points have 3 components");
+                    3 * points
+                }
+                ("Cells", "connectivity") => values.len(),
+                ("Cells", "offsets" | "types") => cells,
+                ("Cells", other) => panic!("unexpected Cells array {other}"),
+                _ => tuples * comps,
+            };
+            assert_eq!(values.len(), want, "{name}: values");
+            if ty.starts_with("Float") {
+                assert!(values.iter().all(|v| v.parse::<f64>().is_ok()), "{name}");
+            }
+            assert!(
+                arrays.insert(name, (ty, values)).is_none(),
+                "duplicate array"
+            );
+        }
     }
+    let ints =
+        |name: &str| -> Vec<usize> { arrays[name].1.iter().map(|x| x.parse().unwrap()).collect() };
+    let (conn, offs, types) = (ints("connectivity"), ints("offsets"), ints("types"));
+    assert_eq!(offs.last().copied().unwrap_or(0), conn.len());
+    let mut prev = 0;
+    for (k, (&o, &t)) in offs.iter().zip(&types).enumerate() {
+        let n = match t {
+            5 => 3,
+            10 => 4,
+            _ => panic!("cell {k}: VTK type {t} not written here"),
+        };
+        assert_eq!(o - prev, n, "cell {k}: {n} points for type {t}");
+        prev = o;
+    }
+    assert!(
+        conn.iter().all(|&i| i < points),
+        "connectivity names a point"
+    );
     Vtu {
         points,
         cells,
