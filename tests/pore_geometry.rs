@@ -484,6 +484,19 @@ fn refresh_is_allocation_free_reversible_and_counts_damage() {
         rep.non_delaunay_faces > 0,
         "0.4 R moves should break some faces"
     );
+    // Non-Delaunay cells: those with a face the exact checker finds violated (from either
+    // side), counted independently here.
+    let t = net.topology();
+    let bad_cells = t
+        .cell_faces
+        .iter()
+        .filter(|cf| cf.iter().any(|&f| t.face_violates_delaunay(&moved_arr, f)))
+        .count();
+    assert_eq!(net.non_delaunay_cells() as usize, bad_cells);
+    assert!(
+        bad_cells > rep.non_delaunay_faces as usize,
+        "two cells per interior face"
+    );
     // A fresh triangulation of the moved points is Delaunay again.
     let fresh = PoreNetwork::build(&moved, &r).unwrap();
     assert_eq!(fresh.last_refresh().non_delaunay_faces, 0);

@@ -65,7 +65,7 @@ fn main() -> anyhow::Result<()> {
         first.step,
         net.topology().num_cells()
     );
-    println!("step,inverted_cells,non_delaunay_faces,eligible_cells,eligible_inverted_cells,eligible_non_delaunay_faces");
+    println!("step,inverted_cells,non_delaunay_faces,non_delaunay_cells,eligible_cells,eligible_inverted_cells,eligible_non_delaunay_faces");
     for f in &files[1..] {
         let fr = load(f)?;
         let rep = net.refresh(&fr.pos, &fr.radius)?;
@@ -73,10 +73,11 @@ fn main() -> anyhow::Result<()> {
         let d = net.eligible_defects();
         let eligible = net.cells().eligible.iter().filter(|&&e| e).count();
         println!(
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             fr.step,
             rep.inverted_cells,
             rep.non_delaunay_faces,
+            net.non_delaunay_cells(),
             eligible,
             d.inverted_cells,
             d.non_delaunay_faces

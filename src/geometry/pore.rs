@@ -823,6 +823,25 @@ impl PoreNetwork {
         }
     }
 
+    /// Cells with at least one locally non-Delaunay face at the last refresh (its neighbour's
+    /// far vertex strictly inside its circumsphere, or its far vertex inside the neighbour's:
+    /// the same test seen from either side), i.e. the cells a re-triangulation would change
+    /// around those faces. Computed on demand from the face flags (one pass over the cells'
+    /// faces), since [`RefreshReport::non_delaunay_faces`] already tells whether there are any.
+    pub fn non_delaunay_cells(&self) -> u32 {
+        let flags = &self.faces.flags;
+        self.topo
+            .cell_faces
+            .iter()
+            .map(|cf| {
+                u32::from(
+                    cf.iter()
+                        .any(|&f| flags[f as usize] & FACE_NON_DELAUNAY != 0),
+                )
+            })
+            .sum()
+    }
+
     /// Whether liquid structures may live in cell `c`: wall-eligible and not degenerate.
     pub fn cell_liquid_ok(&self, c: u32) -> bool {
         let c = c as usize;
