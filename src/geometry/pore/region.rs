@@ -312,7 +312,8 @@ mod tests {
         assert!(few >= 10 && many >= 2, "few {few}, many {many}");
     }
 
-    /// A network whose ids do not hold together decodes to an error, not a panic.
+    /// A network whose ids do not hold together decodes to an error, not a panic, through the
+    /// checkpoints' bincode (`tests/checkpoint_errors.rs` tampers every table, through JSON).
     #[test]
     fn inconsistent_saved_network_is_an_error() {
         let pts = grains(3, 7);
@@ -331,7 +332,7 @@ mod tests {
         bad[3].vertex_eligible.pop();
         for (k, b) in bad.iter().enumerate() {
             let e = decode(b).expect_err("inconsistent network decoded");
-            assert!(e.to_string().contains("out of range"), "case {k}: {e}");
+            assert!(e.to_string().contains("pore network"), "case {k}: {e}");
         }
     }
 
