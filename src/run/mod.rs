@@ -604,8 +604,6 @@ impl Runner {
     }
 }
 
-/// Mean and its standard error from `blocks` consecutive block means (None without data;
-/// the error is None with fewer samples than blocks).
 /// Which instruction-set build of the pore-network refresh the liquid stage ran (every build
 /// gives the same bits; README, Determinism contract), so that timings are compared only
 /// between runs of the same build: `None` (null in `summary.json`) when the world carries no
@@ -617,6 +615,8 @@ pub fn pore_refresh_build(world: &World) -> Option<&'static str> {
         .map(|_| crate::geometry::pore::RefreshIsa::detect().name())
 }
 
+/// Mean and its standard error from `blocks` consecutive block means (None without data;
+/// the error is None with fewer samples than blocks).
 pub fn block_mean(x: &[f64], blocks: usize) -> (Option<f64>, Option<f64>) {
     if x.is_empty() {
         return (None, None);

@@ -56,24 +56,46 @@ impl TryFrom<SavedNetwork> for PoreNetwork {
         if s.vertex_eligible.len() != nv {
             return bad("vertex eligibility: one per vertex expected");
         }
-        let (c, f, e) = (&s.cells, &s.faces, &s.edges);
+        // Destructured so that a new array cannot be left out of the length check.
+        let CellArrays {
+            volume,
+            grain_volume,
+            pore_volume,
+            circumcentre,
+            circumradius,
+            pore_radius,
+            flags: cell_flags,
+            eligible: cell_eligible,
+        } = &s.cells;
+        let FaceArrays {
+            area,
+            void_area,
+            throat_radius,
+            flags: face_flags,
+            eligible: face_eligible,
+        } = &s.faces;
+        let EdgeArrays {
+            length,
+            gap,
+            eligible: edge_eligible,
+        } = &s.edges;
         let lengths = [
-            ("cell volume", c.volume.len(), nc),
-            ("cell grain volume", c.grain_volume.len(), nc),
-            ("cell pore volume", c.pore_volume.len(), nc),
-            ("cell circumcentre", c.circumcentre.len(), nc),
-            ("cell circumradius", c.circumradius.len(), nc),
-            ("cell pore radius", c.pore_radius.len(), nc),
-            ("cell flags", c.flags.len(), nc),
-            ("cell eligibility", c.eligible.len(), nc),
-            ("face area", f.area.len(), nf),
-            ("face void area", f.void_area.len(), nf),
-            ("face throat radius", f.throat_radius.len(), nf),
-            ("face flags", f.flags.len(), nf),
-            ("face eligibility", f.eligible.len(), nf),
-            ("edge length", e.length.len(), ne),
-            ("edge gap", e.gap.len(), ne),
-            ("edge eligibility", e.eligible.len(), ne),
+            ("cell volume", volume.len(), nc),
+            ("cell grain volume", grain_volume.len(), nc),
+            ("cell pore volume", pore_volume.len(), nc),
+            ("cell circumcentre", circumcentre.len(), nc),
+            ("cell circumradius", circumradius.len(), nc),
+            ("cell pore radius", pore_radius.len(), nc),
+            ("cell flags", cell_flags.len(), nc),
+            ("cell eligibility", cell_eligible.len(), nc),
+            ("face area", area.len(), nf),
+            ("face void area", void_area.len(), nf),
+            ("face throat radius", throat_radius.len(), nf),
+            ("face flags", face_flags.len(), nf),
+            ("face eligibility", face_eligible.len(), nf),
+            ("edge length", length.len(), ne),
+            ("edge gap", gap.len(), ne),
+            ("edge eligibility", edge_eligible.len(), ne),
         ];
         if let Some((name, got, want)) = lengths.iter().find(|(_, a, b)| a != b) {
             return Err(format!(
