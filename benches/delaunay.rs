@@ -23,6 +23,8 @@
 //! - **Jittered FCC** (figures of sessions 5–7, kept for comparison): equal spheres (R = 1) on
 //!   an FCC lattice dilated to φ = 0.55, each centre jittered uniformly by up to the clearance
 //!   (seeded ChaCha8); refresh at positions moved by ±1e-3.
+//! - **Unequal radii** (`cd_refresh_unequal`): the CD refresh with each radius drawn from
+//!   [0.9, 1] R, the path a polydisperse (e.g. tomography) packing takes.
 //!
 //! Builds are timed after one untimed build of the same input, the 5 000-point cases before
 //! the 100 000-point ones (see `time_builds`: the allocator's state changes the count of fresh
@@ -165,6 +167,22 @@ fn cd_refresh() -> RefreshCase {
         built,
         radius,
     }
+}
+
+/// The CD case with unequal radii, each grain's radius drawn uniformly from [0.9, 1] (seeded):
+/// the refresh's path for polydisperse packings (tomography input), which gathers a radius
+/// per vertex and finishes every cell and face in scalar code. Shrunk radii keep the centres a
+/// valid packing; the time is what this input is for (its geometry is not a CD packing's).
+fn cd_refresh_unequal() -> RefreshCase {
+    let mut c = cd_refresh();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    c.radius = c
+        .radius
+        .iter()
+        .map(|r| r * (1.0 - 0.1 * unif(&mut rng)))
+        .collect();
+    c.net = PoreNetwork::new(c.net.topology().clone(), &c.built, &c.radius).expect("valid radii");
+    c
 }
 
 /// The jittered-FCC network and its centres moved by up to ±1e-3.
@@ -432,4 +450,5 @@ fn main() {
     time_refreshes("CD, ε_A 0 -> 1 %", &mut cd_refresh(), 100);
     time_region(&mut cd_refresh(), 100);
     time_refreshes("jittered FCC ±1e-3", &mut lattice_refresh(), 100);
+    time_refreshes("CD, radii 0.9-1", &mut cd_refresh_unequal(), 100);
 }

@@ -4,7 +4,8 @@
 
 use wetgran::geometry::delaunay::NONE;
 use wetgran::geometry::pore::{
-    PoreNetwork, RefreshIsa, WallExclusion, WallPlane, CELL_INVERTED, FACE_NON_DELAUNAY,
+    PoreNetwork, RefreshIsa, RefreshReport, WallExclusion, WallPlane, CELL_INVERTED,
+    FACE_NON_DELAUNAY,
 };
 
 mod common;
@@ -99,7 +100,44 @@ fn network_equality_is_bitwise() {
 
 #[test]
 fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
-    let (e0, radius) = load("cd_n5000_e0.csv.zst");
+    let (_, radius) = load("cd_n5000_e0.csv.zst");
+    let (rf, rr) = region_against_full(&radius);
+    // The wall layers hold every poke-through cell and most inverted ones, and a third of the
+    // cells: what the region refresh skips.
+    assert_eq!(rr.poke_through_cells, 0);
+    assert!(
+        rf.poke_through_cells > 3000 && rf.inverted_cells > 1000,
+        "{rf:?}"
+    );
+    assert!(rr.inverted_cells < 10, "{rr:?}");
+}
+
+/// The same with unequal radii (each drawn from [0.9, 1] R): the polydisperse path, whose
+/// transcendental parts run in lanes, gives the full refresh's bits in the region too.
+#[test]
+fn region_refresh_has_the_full_refresh_bits_with_unequal_radii() {
+    let (_, radius) = load("cd_n5000_e0.csv.zst");
+    // A fixed scramble in [0.9, 1): no RNG needed for a reproducible spread.
+    let radius: Vec<f64> = radius
+        .iter()
+        .enumerate()
+        .map(|(i, r)| r * (1.0 - 0.1 * ((i * 7919) % 1000) as f64 / 1000.0))
+        .collect();
+    let (rf, rr) = region_against_full(&radius);
+    assert!(
+        rf.inverted_cells > 1000 && rr.inverted_cells < 10,
+        "{rf:?} {rr:?}"
+    );
+    assert!(rf.poke_through_cells > 0 && rf.clamped_cells > 0, "{rf:?}");
+}
+
+/// Builds the CD network at ε_A = 0 with radii `radius`, refreshes it at ε_A = 1 % fully and by
+/// region (walls one radius beyond the extreme centres) and checks that the region refresh
+/// has the full refresh's bits wherever it recomputes and the built network's elsewhere.
+/// Returns the two reports.
+fn region_against_full(radius: &[f64]) -> (RefreshReport, RefreshReport) {
+    let radius = radius.to_vec();
+    let (e0, _) = load("cd_n5000_e0.csv.zst");
     let (e1, _) = load("cd_n5000_e1.csv.zst");
     let built = PoreNetwork::build(&e0, &radius).expect("triangulates");
     // Before any wall is set every element is eligible: the region refresh is the full one.
@@ -205,14 +243,6 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     assert_eq!(region.eligible_defects(), full.eligible_defects());
     let size = region.region_size();
     assert_eq!((size.cells, size.faces), (n_cells, n_faces));
-    // The wall layers hold every poke-through cell and most inverted ones, and a third of the
-    // cells: what the region refresh skips.
-    assert_eq!(rr.poke_through_cells, 0);
-    assert!(
-        rf.poke_through_cells > 3000 && rf.inverted_cells > 1000,
-        "{rf:?}"
-    );
-    assert!(rr.inverted_cells < 10, "{rr:?}");
     assert!(
         3 * size.cells < 2 * t.num_cells() as u32 + 3_000,
         "{size:?}"
@@ -236,4 +266,5 @@ fn region_refresh_has_the_full_refresh_bits_where_it_refreshes() {
     assert!((1..100).contains(&changed), "{changed} grains changed");
     // One allocation: the first update of this clone reserves its scratch list.
     assert_eq!(allocs, 1, "a region step allocated");
+    (rf, rr)
 }

@@ -656,9 +656,9 @@ impl PoreNetwork {
         match radius.first() {
             Some(&r0) if radius.iter().all(|&r| r == r0) => {
                 let lane_finish = if wide { Some(r0) } else { None };
-                self.refresh_scope(pos, move |_| r0, lane_finish, region)
+                self.refresh_scope(pos, move |_| r0, lane_finish, false, region)
             }
-            _ => self.refresh_scope(pos, |v| radius[v as usize], None, region),
+            _ => self.refresh_scope(pos, |v| radius[v as usize], None, true, region),
         }
     }
 
@@ -669,6 +669,7 @@ impl PoreNetwork {
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
         lane_finish: Option<f64>,
+        unequal: bool,
         region: bool,
     ) -> RefreshReport {
         let t = &self.topo;
@@ -679,6 +680,7 @@ impl PoreNetwork {
                 pos,
                 rad,
                 lane_finish,
+                unequal,
                 [
                     Marked(&r.cells),
                     Marked(&r.faces),
@@ -693,6 +695,7 @@ impl PoreNetwork {
                 pos,
                 rad,
                 lane_finish,
+                unequal,
                 [Every(nc), Every(nf), Every(ne), Every(nf)],
             )
         }
@@ -709,6 +712,7 @@ impl PoreNetwork {
         pos: &[P],
         rad: impl Fn(u32) -> f64 + Copy,
         lane_finish: Option<f64>,
+        unequal: bool,
         [cells, faces, edges, delaunay]: [I; 4],
     ) -> RefreshReport {
         let t = &self.topo;
@@ -721,6 +725,7 @@ impl PoreNetwork {
                 &mut self.faces,
                 faces,
                 lane_finish,
+                unequal,
             ),
             ..RefreshReport::default()
         };
@@ -734,6 +739,7 @@ impl PoreNetwork {
             &mut rep,
             cells,
             lane_finish,
+            unequal,
         );
         rep.non_delaunay_faces = passes::count_non_delaunay(
             t,

@@ -6,7 +6,7 @@
 //! * `*_detail`: every angle of one element, straightforward formulas, for on-demand use and as an
 //!   independent check of the hot path.
 
-use crate::math::{self, Vec3};
+use crate::math::{self, fdlibm_atan2, Vec3};
 use std::f64::consts::PI;
 
 /// Cell flag: the cell is inverted or flat for the current positions (`orient3d ≤ 0`).
@@ -318,7 +318,7 @@ pub(crate) fn sector_volume(l: [f64; 6], n: f64, r: [f64; 4], lmax: f64, equal: 
 /// Van Oosterom–Strackee per vertex: tan(Ω/2) = N / D with N = |6V| for every vertex and
 /// D = |x||y||z| + (x·y)|z| + (x·z)|y| + (y·z)|x|, dot products from the law of cosines.
 #[inline(always)]
-fn vos_denominators(l: [f64; 6]) -> [f64; 4] {
+pub(crate) fn vos_denominators(l: [f64; 6]) -> [f64; 4] {
     let l2 = l.map(|x| x * x);
     // Edge index of the pair (i, j), i < j, in LOCAL_EDGES order.
     const EI: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
@@ -381,6 +381,37 @@ pub(crate) fn unequal_sector_volume(l: [f64; 6], n: f64, r: [f64; 4]) -> f64 {
         g += omega * r[v] * r[v] * r[v] / 3.0;
     }
     g
+}
+
+/// [`unequal_sector_volume`] from the half solid angles `half[v]` = Ω_v / 2 computed in lanes
+/// ([`super::lanes::half_angle_lanes`], NaN where the lane `atan2` needs the library, which
+/// this then calls): the same operations, so the same bits.
+#[inline(always)]
+pub(crate) fn unequal_sector_volume_from_halves(
+    half: [f64; 4],
+    l: [f64; 6],
+    n: f64,
+    r: [f64; 4],
+) -> f64 {
+    let mut g = 0.0;
+    for v in 0..4 {
+        let h = if half[v].is_nan() {
+            library_half_angle(l, n, v)
+        } else {
+            half[v]
+        };
+        let omega = 2.0 * h;
+        g += omega * r[v] * r[v] * r[v] / 3.0;
+    }
+    g
+}
+
+/// Ω_v / 2 by the library, for a lane outside [`crate::math::fdlibm_atan2::atan2_lane`]'s
+/// domain (a flat cell, an extreme ratio, NaN input).
+#[cold]
+#[inline(never)]
+fn library_half_angle(l: [f64; 6], n: f64, v: usize) -> f64 {
+    math::atan2(n, vos_denominators(l)[v])
 }
 
 /// (|V_tet|, max(V_tet − grain, 0), `CELL_CLAMPED` if it was negative) from N = |6V|.
@@ -503,9 +534,68 @@ fn face_hot_unequal(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
     let b = FaceBase::new(p);
     let a0 = math::atan2(b.nn, b.u.dot(&b.v));
     let a1 = math::atan2(b.nn, -b.u.dot(&b.w));
+    face_finish(
+        || p,
+        r,
+        &b,
+        unequal_sectors(a0, a1, r),
+        apollonius_inner(p, r),
+    )
+}
+
+/// Grain area in a throat triangle with radii `r` from its angles at vertices 0 and 1 (the
+/// third is π minus both, at least 0).
+#[inline(always)]
+fn unequal_sectors(a0: f64, a1: f64, r: [f64; 3]) -> f64 {
     let a2 = PI - a0 - a1;
-    let sectors = 0.5 * (a0 * r[0] * r[0] + a1 * r[1] * r[1] + a2.max(0.0) * r[2] * r[2]);
-    face_finish(|| p, r, &b, sectors, apollonius_inner(p, r))
+    0.5 * (a0 * r[0] * r[0] + a1 * r[1] * r[1] + a2.max(0.0) * r[2] * r[2])
+}
+
+/// The `atan2` abscissae of the face angles at vertices 0 and 1, `(u·v, −u·w)` with
+/// [`FaceBase`]'s side vectors (the ordinate is its `nn`), for the lane pass.
+#[inline(always)]
+pub(crate) fn face_angle_abscissae(p: [Vec3; 3]) -> (f64, f64) {
+    // FaceBase's side vectors.
+    let (u, v, w) = (p[1] - p[0], p[2] - p[0], p[2] - p[1]);
+    (u.dot(&v), -u.dot(&w))
+}
+
+/// [`face_hot_unequal`] from lane results ([`super::lanes::face_unequal_lanes`]): the angles
+/// `a0`, `a1` (NaN where the lane `atan2` needs the library) and the Apollonius root with its
+/// validity; `b` needs only the scalars the finish reads, and `p()` is read only where a lane
+/// left something to the scalar code or for the rare exact poke-through test. The same
+/// operations, so the same bits.
+#[inline(always)]
+pub(crate) fn face_finish_unequal(
+    p: impl Fn() -> [Vec3; 3],
+    r: [f64; 3],
+    b: &FaceBase,
+    a: [f64; 2],
+    root: (f64, bool),
+) -> FaceHot {
+    let (a0, a1) = if a[0].is_nan() || a[1].is_nan() {
+        library_face_angles(p(), a)
+    } else {
+        (a[0], a[1])
+    };
+    let throat = if root.1 {
+        root.0
+    } else {
+        apollonius_inner(p(), r)
+    };
+    face_finish(p, r, b, unequal_sectors(a0, a1, r), throat)
+}
+
+/// The face angles a lane left NaN, by the library.
+#[cold]
+#[inline(never)]
+fn library_face_angles(p: [Vec3; 3], a: [f64; 2]) -> (f64, f64) {
+    let b = FaceBase::new(p);
+    let (x0, x1) = face_angle_abscissae(p);
+    (
+        fdlibm_atan2::or_library(a[0], b.nn, x0),
+        fdlibm_atan2::or_library(a[1], b.nn, x1),
+    )
 }
 
 /// Side vectors, normal and squared lengths of a throat triangle.
@@ -578,6 +668,26 @@ pub(crate) fn face_poke_exact(p: [Vec3; 3], r: [f64; 3], mask: u8) -> bool {
 /// tangent circle (for equal radii it reduces to r_cc − r). If the quadratic degenerates (radii
 /// very unequal compared with the spacing), falls back to the clearance at the circumcentre.
 pub fn apollonius_inner(p: [Vec3; 3], r: [f64; 3]) -> f64 {
+    let (rho, ok) = apollonius_root(p, r);
+    if ok {
+        return rho;
+    }
+    let u = p[1] - p[0];
+    let v = p[2] - p[0];
+    let lu2 = u.norm_squared();
+    let lv2 = v.norm_squared();
+    let n = u.cross(&v);
+    let cc = p[0] + (v.cross(&n) * lu2 + n.cross(&u) * lv2) / (2.0 * n.norm_squared());
+    (0..3)
+        .map(|i| (cc - p[i]).norm() - r[i])
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The closed-form part of [`apollonius_inner`], branch-free (for lanes): the larger root ρ
+/// and whether it is the answer (a real root with every ρ + r_i ≥ 0); where it is not,
+/// [`apollonius_inner`] takes the clearance at the circumcentre.
+#[inline(always)]
+pub(crate) fn apollonius_root(p: [Vec3; 3], r: [f64; 3]) -> (f64, bool) {
     let u = p[1] - p[0];
     let v = p[2] - p[0];
     let lu = u.norm();
@@ -597,20 +707,14 @@ pub fn apollonius_inner(p: [Vec3; 3], r: [f64; 3]) -> f64 {
     let qb = 2.0 * (q0[0] * q1[0] + q0[1] * q1[1] - r[0]);
     let qc = q0[0] * q0[0] + q0[1] * q0[1] - r[0] * r[0];
     let disc = qb * qb - 4.0 * qa * qc;
-    if qa < 0.0 && disc >= 0.0 {
-        // a < 0: the larger root is (−b − √disc)/(2a).
-        let rho = (-qb - disc.sqrt()) / (2.0 * qa);
-        if rho + r[0] >= 0.0 && rho + r[1] >= 0.0 && rho + r[2] >= 0.0 {
-            return rho;
-        }
-    }
-    let lu2 = u.norm_squared();
-    let lv2 = v.norm_squared();
-    let n = u.cross(&v);
-    let cc = p[0] + (v.cross(&n) * lu2 + n.cross(&u) * lv2) / (2.0 * n.norm_squared());
-    (0..3)
-        .map(|i| (cc - p[i]).norm() - r[i])
-        .fold(f64::INFINITY, f64::min)
+    // a < 0: the larger root is (−b − √disc)/(2a) (NaN where disc < 0, and then not taken).
+    let rho = (-qb - disc.sqrt()) / (2.0 * qa);
+    let ok = (qa < 0.0)
+        & (disc >= 0.0)
+        & (rho + r[0] >= 0.0)
+        & (rho + r[1] >= 0.0)
+        & (rho + r[2] >= 0.0);
+    (rho, ok)
 }
 
 /// Every angle of one cell. Slot order follows the stored cell.

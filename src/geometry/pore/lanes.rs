@@ -12,6 +12,13 @@
 //! ([`fdlibm_atan2`], bitwise `libm::atan2`); vector lanes round like scalar operations and the
 //! compiler does not reassociate floating-point code, so every result keeps its bits
 //! (`tests/network_digest.rs` guards that).
+//!
+//! Unequal radii (a polydisperse packing) need four `atan2` per cell (one solid angle per
+//! vertex), and two `atan2` and an Apollonius root per face; called one by one they made that
+//! refresh five times the equal-radii one. [`half_angle_lanes`] and [`face_unequal_lanes`] run
+//! them in lanes too, and the per-element finish stays scalar (session 14, the CD packing with
+//! radii drawn from [0.9, 1] R, AVX2 build on a Zen 3 VM: 13.4 → 5.6 ms per refresh; the
+//! baseline build 14.1 → 8.5 ms).
 
 use super::{formulas, CELL_INVERTED};
 use crate::geometry::delaunay::predicates;
@@ -97,6 +104,69 @@ pub(super) fn cell_lanes(i: &CellIn, o: &mut CellOut) {
             let a2 = 2.0 * i.area[k][j];
             o.face2[k][j] = a2 * a2;
         }
+    }
+}
+
+/// Ω_v / 2 at each vertex of every lane of a chunk, for cells with unequal radii
+/// ([`formulas::unequal_sector_volume`]: four `atan2` per cell, which called one by one took
+/// most of a polydisperse refresh). NaN where the lane `atan2` needs the library
+/// ([`formulas::unequal_sector_volume_from_halves`] completes those). Branch-free.
+#[inline(always)]
+pub(super) fn half_angle_lanes(i: &CellIn, o: &CellOut, half: &mut [[f64; CH]; 4]) {
+    for j in 0..CH {
+        let l = [0, 1, 2, 3, 4, 5].map(|k| i.l[k][j]);
+        // As in the scalar pass: N = |v6| = |−det|.
+        let n = (-o.det[j]).abs();
+        // A loop, not `array::map`: maps in lane code were not always inlined (lanes.rs's
+        // module notes, session 12).
+        let dv = formulas::vos_denominators(l);
+        for (hv, d) in half.iter_mut().zip(dv) {
+            hv[j] = fdlibm_atan2::atan2_lane(n, d);
+        }
+    }
+}
+
+/// Lane `j` of four lane arrays.
+#[inline(always)]
+pub(super) fn lane4(a: &[[f64; CH]; 4], j: usize) -> [f64; 4] {
+    [a[0][j], a[1][j], a[2][j], a[3][j]]
+}
+
+/// Lane results of a face chunk with unequal radii ([`face_unequal_lanes`]).
+pub(super) struct FaceUnequal {
+    /// Radii of the three vertices, gathered by the caller.
+    pub r: [[f64; CH]; 3],
+    /// The face's angles at its vertices 0 and 1 (NaN: the library decides).
+    pub a: [[f64; CH]; 2],
+    /// [`formulas::apollonius_root`]: the root and whether it is the throat radius.
+    pub rho: [f64; CH],
+    pub ok: [bool; CH],
+}
+
+impl FaceUnequal {
+    pub fn new() -> Self {
+        FaceUnequal {
+            r: [[0.0; CH]; 3],
+            a: [[0.0; CH]; 2],
+            rho: [0.0; CH],
+            ok: [false; CH],
+        }
+    }
+}
+
+/// The transcendental and root-finding part of [`formulas::face_hot`] for unequal radii (two
+/// `atan2` and the Apollonius root per face), for every lane of a chunk; the caller finishes
+/// each face with [`formulas::face_finish_unequal`]. Branch-free.
+#[inline(always)]
+pub(super) fn face_unequal_lanes(i: &FaceIn, o: &FaceOut, u: &mut FaceUnequal) {
+    for j in 0..CH {
+        let p = [0, 1, 2].map(|v| Vec3::new(i.p[v][0][j], i.p[v][1][j], i.p[v][2][j]));
+        let (x0, x1) = formulas::face_angle_abscissae(p);
+        u.a[0][j] = fdlibm_atan2::atan2_lane(o.nn[j], x0);
+        u.a[1][j] = fdlibm_atan2::atan2_lane(o.nn[j], x1);
+        let (rho, ok) = formulas::apollonius_root(p, [u.r[0][j], u.r[1][j], u.r[2][j]]);
+        u.rho[j] = rho;
+        u.ok[j] = ok;
     }
 }
 
@@ -561,6 +631,113 @@ mod tests {
             }
         }
         assert!(inside > 10_000 && ends > 10_000, "{inside} {ends}");
+    }
+
+    /// The lane half angles give `formulas::unequal_sector_volume`'s bits for every cell,
+    /// flat ones (whose lanes fall back to the library) included.
+    #[test]
+    fn unequal_cell_lanes_are_bitwise_scalar() {
+        use crate::geometry::delaunay::LOCAL_EDGES;
+        let mut u = crate::math::test_uniform(0x6A09_E667_F3BC_C909);
+        let (mut lin, mut lout) = (CellIn::new(), CellOut::new());
+        let mut half = [[0.0; CH]; 4];
+        let mut library = 0;
+        for round in 0..400 {
+            let mut cells = [([Vec3::zeros(); 4], [0.0; 4]); CH];
+            for (j, (p, r)) in cells.iter_mut().enumerate() {
+                for v in 0..4 {
+                    // Every fourth round flat (z = 0 for all four points).
+                    let z = if round % 4 == 0 { 0.0 } else { 2.0 * u() };
+                    p[v] = Vec3::new(2.0 * u(), 2.0 * u(), z);
+                    r[v] = 0.5 + 0.5 * u();
+                    let q = p[v];
+                    for axis in 0..3 {
+                        lin.p[v][axis][j] = q[axis];
+                    }
+                }
+                for (k, [a, b]) in LOCAL_EDGES.iter().enumerate() {
+                    lin.l[k][j] = (p[*b] - p[*a]).norm();
+                }
+            }
+            cell_lanes(&lin, &mut lout);
+            half_angle_lanes(&lin, &lout, &mut half);
+            for (j, (_, r)) in cells.iter().enumerate() {
+                let l = [0, 1, 2, 3, 4, 5].map(|k| lin.l[k][j]);
+                let n = (-lout.det[j]).abs();
+                let h = [0, 1, 2, 3].map(|v| half[v][j]);
+                library += h.iter().filter(|x| x.is_nan()).count();
+                let want = formulas::unequal_sector_volume(l, n, *r);
+                let got = formulas::unequal_sector_volume_from_halves(h, l, n, *r);
+                assert!(
+                    same(want, got),
+                    "round {round}, lane {j}: {want:e} vs {got:e}"
+                );
+            }
+        }
+        assert!(library > 100, "{library} lanes left to the library");
+    }
+
+    /// The unequal-radii face lanes, finished by `formulas::face_finish_unequal`, give
+    /// `formulas::face_hot`'s bits for every face: general triangles, collinear ones (the lane
+    /// `atan2` falls back to the library) and radii too large for the Apollonius root (the
+    /// circumcentre clearance is taken).
+    #[test]
+    fn unequal_face_lanes_are_bitwise_face_hot() {
+        let mut u = crate::math::test_uniform(0xBB67_AE85_84CA_A73B);
+        let (mut lin, mut lout, mut fu) = (FaceIn::new(), FaceOut::new(), FaceUnequal::new());
+        let (mut library, mut no_root, mut pokes) = (0, 0, 0);
+        for round in 0..400 {
+            let mut faces = [([Vec3::zeros(); 3], [0.0; 3]); CH];
+            for (j, (p, r)) in faces.iter_mut().enumerate() {
+                for v in 0..3 {
+                    p[v] = Vec3::new(2.0 * u(), 2.0 * u(), 2.0 * u());
+                    // Every third round some radii far above the side lengths.
+                    r[v] = if round % 3 == 0 {
+                        0.2 + 3.0 * u()
+                    } else {
+                        0.3 + 0.6 * u()
+                    };
+                }
+                if round % 5 == 0 {
+                    p[2] = p[0] + (p[1] - p[0]) * 0.375; // collinear
+                }
+                for v in 0..3 {
+                    let q = p[v];
+                    for axis in 0..3 {
+                        lin.p[v][axis][j] = q[axis];
+                    }
+                    fu.r[v][j] = r[v];
+                }
+            }
+            face_lanes(&lin, &mut lout);
+            face_unequal_lanes(&lin, &lout, &mut fu);
+            for (j, (p, r)) in faces.iter().enumerate() {
+                let a = [fu.a[0][j], fu.a[1][j]];
+                library += usize::from(a[0].is_nan() || a[1].is_nan());
+                no_root += usize::from(!fu.ok[j]);
+                let want = formulas::face_hot(*p, *r);
+                let got = formulas::face_finish_unequal(
+                    || *p,
+                    *r,
+                    &lout.base(j),
+                    a,
+                    (fu.rho[j], fu.ok[j]),
+                );
+                pokes += usize::from(want.flags & super::super::FACE_POKE_THROUGH != 0);
+                for (x, y) in [
+                    (want.area, got.area),
+                    (want.void_area, got.void_area),
+                    (want.throat_radius, got.throat_radius),
+                ] {
+                    assert!(same(x, y), "round {round}, lane {j}: {x:e} vs {y:e}");
+                }
+                assert_eq!(want.flags, got.flags, "round {round}, lane {j}");
+            }
+        }
+        assert!(
+            library > 100 && no_root > 100 && pokes > 100,
+            "{library} {no_root} {pokes}"
+        );
     }
 
     /// The queued face test gives `formulas::face_poke_exact`'s decision for every face.

@@ -4,7 +4,7 @@
 //! [`super::region`]); an element's values do not depend on which others are visited.
 
 use super::lanes::{
-    self, CellFinish, CellIn, CellOut, FaceIn, FaceOut, PokeQueue, SphereQueue, CH,
+    self, CellFinish, CellIn, CellOut, FaceIn, FaceOut, FaceUnequal, PokeQueue, SphereQueue, CH,
 };
 use super::{
     formulas, CellArrays, EdgeArrays, FaceArrays, Point3, RefreshReport, CELL_CLAMPED,
@@ -114,6 +114,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
     f: &mut FaceArrays,
     ids: I,
     lane_finish: Option<f64>,
+    unequal: bool,
 ) -> u32 {
     let nf = t.faces.len();
     let faces = &t.faces[..nf];
@@ -121,6 +122,7 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
     let (throat, flags) = (&mut f.throat_radius[..nf], &mut f.flags[..nf]);
     let gather = |tri: [u32; 3]| tri.map(|v| pos[v as usize].vec3());
     let (mut lin, mut lout) = (FaceIn::new(), FaceOut::new());
+    let mut fu = FaceUnequal::new();
     let mut pq = PokeQueue::new();
     let mut poke = 0;
     let (mut it, mut idx) = (ids.iter(), [0usize; CH]);
@@ -135,9 +137,15 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
                 lin.p[v][0][j] = q.x;
                 lin.p[v][1][j] = q.y;
                 lin.p[v][2][j] = q.z;
+                if unequal {
+                    fu.r[v][j] = rad(g);
+                }
             }
         }
         lanes::face_lanes(&lin, &mut lout);
+        if unequal {
+            lanes::face_unequal_lanes(&lin, &lout, &mut fu);
+        }
         if let (true, Some(r0)) = (I::CONTIGUOUS, lane_finish) {
             lanes::face_finish_lanes(&mut lout, r0);
             let out = base..base + m;
@@ -174,6 +182,14 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
             let r = tri.map(&rad);
             let h = if r[0] == r[1] && r[1] == r[2] {
                 formulas::face_finish_equal(|| gather(tri), r[0], &lout.base(j), lout.rcc[j])
+            } else if unequal {
+                formulas::face_finish_unequal(
+                    || gather(tri),
+                    r,
+                    &lout.base(j),
+                    [fu.a[0][j], fu.a[1][j]],
+                    (fu.rho[j], fu.ok[j]),
+                )
             } else {
                 formulas::face_hot(gather(tri), r)
             };
@@ -210,6 +226,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
     rep: &mut RefreshReport,
     ids: I,
     lane_finish: Option<f64>,
+    unequal: bool,
 ) {
     let nc = t.cells.len();
     let (cells, cell_edges, cell_faces) =
@@ -222,6 +239,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
     let (mut lin, mut lout) = (CellIn::new(), CellOut::new());
     let mut poke = PokeQueue::new();
     let mut fin = CellFinish::new();
+    let mut half = [[0.0f64; CH]; 4];
     let (mut it, mut idx) = (ids.iter(), [0usize; CH]);
     loop {
         let (base, m) = I::next_chunk(&mut it, &mut idx);
@@ -256,6 +274,9 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
             }
         }
         lanes::cell_lanes(&lin, &mut lout);
+        if unequal {
+            lanes::half_angle_lanes(&lin, &lout, &mut half);
+        }
         let lane_radius = match lane_finish {
             Some(r0) if I::CONTIGUOUS => {
                 lanes::cell_finish_lanes(&lin, &lout, r0, &mut fin);
@@ -303,6 +324,8 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
             let gv = if equal {
                 let arg = fdlibm_atan2::or_library(lout.arg[j], lout.im[j], lout.re[j]);
                 formulas::equal_sector_volume_from_arg(arg, r[0])
+            } else if unequal {
+                formulas::unequal_sector_volume_from_halves(lanes::lane4(&half, j), l, n, r)
             } else {
                 formulas::unequal_sector_volume(l, n, r)
             };
