@@ -43,7 +43,8 @@
 //! `region5k` builds the CD network and runs one region step at ε_A = 1 % (with
 //! `--toggle-collect=*refresh_avx2*` callgrind counts the build's full refresh and the region
 //! refresh). For `perf record`: `region5k-perf` runs 2 000 region steps, `refresh5k-perf`
-//! refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately) and `build5k-perf`
+//! refreshes the CD network 2 000 times (ε_A = 1 % and 0 alternately; `unequal-refresh5k-perf`
+//! the same with unequal radii, `unequal-refresh5k` once) and `build5k-perf`
 //! builds it (shuffled ids) 300 times.
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -252,8 +253,13 @@ fn single(case: &str) {
                 std::hint::black_box(Triangulation::build(&pts).expect("packing triangulates"));
             }
         }
-        "refresh5k-perf" => {
-            let mut c = cd_refresh();
+        "unequal-refresh5k" => refresh(cd_refresh_unequal()),
+        "refresh5k-perf" | "unequal-refresh5k-perf" => {
+            let mut c = if case == "refresh5k-perf" {
+                cd_refresh()
+            } else {
+                cd_refresh_unequal()
+            };
             for k in 0..2000 {
                 let p = if k % 2 == 0 { &c.moved } else { &c.built };
                 std::hint::black_box(c.net.refresh(p, &c.radius).unwrap());
@@ -272,8 +278,8 @@ fn single(case: &str) {
             }
         }
         _ => panic!(
-            "unknown case {case:?}: build5k, build100k, refresh5k, region5k, build5k-perf, \
-             refresh5k-perf, region5k-perf, \
+            "unknown case {case:?}: build5k, build100k, refresh5k, unequal-refresh5k, region5k, \
+             build5k-perf, refresh5k-perf, unequal-refresh5k-perf, region5k-perf, \
              lattice-build5k, lattice-build100k, lattice-refresh5k"
         ),
     }
