@@ -644,7 +644,8 @@ impl PoreNetwork {
     /// constant instead of gathering it per vertex, and with `wide` (the AVX2 and AVX-512
     /// builds) the full refresh also finishes its faces and cells lane-wise for that radius
     /// ([`lanes::face_finish_lanes`], [`lanes::cell_finish_lanes`]). Same values, so the same
-    /// bits.
+    /// bits. Unequal radii gather a radius per vertex, and their transcendental parts run in
+    /// lanes in every build (`unequal` in the passes).
     #[inline(always)]
     fn refresh_radii<P: Point3>(
         &mut self,

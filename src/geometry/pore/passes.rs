@@ -105,7 +105,10 @@ pub(super) fn refresh_edges<P: Point3>(
 /// Face pass; returns the number of poke-through faces. With `lane_finish = Some(r)` (one
 /// radius r for every grain, AVX2 build) and contiguous ids (the full refresh), a chunk is finished
 /// lane-wise ([`lanes::face_finish_lanes`]) and stored as one run, and the poke-through
-/// candidates take the exact test in lanes ([`lanes::face_poke_lanes`]). Same bits either way.
+/// candidates take the exact test in lanes ([`lanes::face_poke_lanes`]). With `unequal` (the
+/// radii differ), the two face angles and the Apollonius root of every face run in lanes
+/// ([`lanes::face_unequal_lanes`]) and each face is finished from them
+/// ([`formulas::face_finish_unequal`]). Same bits either way.
 #[inline(always)]
 pub(super) fn refresh_faces<P: Point3, I: Ids>(
     t: &Triangulation,
@@ -211,7 +214,9 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
 /// only the cells it cannot decide (`redo`: near-flat, or `atan2` outside the lane domain)
 /// take the scalar finish (measured on the EPYC VM: 12 % fewer instructions for the two
 /// finishes together, 0.96–0.97 of the AVX2 refresh time in paired medians, and 1–2 % slower
-/// in the baseline build, which therefore keeps the scalar finish).
+/// in the baseline build, which therefore keeps the scalar finish). With `unequal`, the four
+/// per-vertex solid angles of each cell run in lanes ([`lanes::half_angle_lanes`]) for the
+/// scalar finish.
 // The inputs are the pass's own (read-only tables, outputs, report, visited ids): bundling
 // them into a struct would only move the list elsewhere.
 #[allow(clippy::too_many_arguments)]
