@@ -4,7 +4,7 @@
 //! returned half to each grain and shared equally over that grain's other bridges (or kept as
 //! film when it has none), and the capillary forces the bridges exert in the next step.
 //!
-//! Choices (brief [PROPOSED], named here): a new bridge takes V = V_f,i/n_i + V_f,j/n_j with n
+//! Choices (brief \[PROPOSED\], named here): a new bridge takes V = V_f,i/n_i + V_f,j/n_j with n
 //! the number of bridges still to form on that grain in this step; with both films empty it is
 //! seeded with 1e-5 R³ taken equally from the two grains' other bridges, and does not form if
 //! they have none; no bridge forms on a grain closer than `wall_exclusion_radii` radii to a wall.

@@ -4,7 +4,7 @@
 //! **Source.** Every node is a direct solve of [`super::young_laplace`] (see its `//!` block);
 //! the table is built from code, reproducibly, with no data file (the seed interpolated the
 //! Surface-Evolver tables of Semprebon et al. at θ = 5° in (R_i/R_j, V, S), which are not
-//! public; liquid_model.md §3.1 "Table construction" [PROPOSED]).
+//! public; liquid_model.md §3.1 "Table construction" \[PROPOSED\]).
 //!
 //! **Units.** R1 = 1 (larger sphere), r = R2/R1 ≤ 1, γ = 1: force in γR1, ΔP in γ/R1, V in
 //! R1³, S in R1, angles in rad.
@@ -27,7 +27,7 @@
 //!
 //! **Choice where the source is silent.** Between the Young–Laplace fold and a larger rupture
 //! distance (e.g. Willett's S_c, 2–3 % larger) the brief proposes to hold the fold values
-//! [PROPOSED]: [`BeyondFold::HoldFoldValues`] (default); [`BeyondFold::Ruptured`] reports no
+//! \[PROPOSED\]: [`BeyondFold::HoldFoldValues`] (default); [`BeyondFold::Ruptured`] reports no
 //! bridge instead.
 use super::willett2000::{self, RadiusRule, WillettCoefficient, WillettParams};
 use super::young_laplace::{self, Options};

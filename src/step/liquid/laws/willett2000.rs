@@ -16,7 +16,7 @@
 //!
 //! * `c = 1.05` ([`WillettCoefficient::Willett2000`], default): eq. (12) written in the full
 //!   separation S; the quadratic coefficient 2.5 only matches that form, which forces 1.05.
-//!   YADE, MercuryDPM and `dirt_granular` use it. The brief tags this default [PROPOSED].
+//!   YADE, MercuryDPM and `dirt_granular` use it. The brief tags this default \[PROPOSED\].
 //! * `c = 0.5` ([`WillettCoefficient::PaperPrinted`]): the seed's printed Eq. 1 (a typo, kept
 //!   as a named option to reproduce the paper literally).
 //!
@@ -32,7 +32,7 @@
 //! **Choice where the source is silent: unequal radii.** Willett's closed forms for unequal spheres
 //! were not available to us. Both the force and S_c use the equal-sphere formulas with an
 //! effective radius R* ([`RadiusRule`]): the harmonic mean `R* = 2 R1 R2 / (R1 + R2)` (Derjaguin
-//! radius, as YADE and MercuryDPM do) by default [PROPOSED], the geometric mean `√(R1 R2)` as an
+//! radius, as YADE and MercuryDPM do) by default \[PROPOSED\], the geometric mean `√(R1 R2)` as an
 //! alternative. For S_c that means `S_c = (1 + θ/2)(V^(1/3) + V^(2/3)/(10 R*))`. For equal spheres
 //! every rule gives R* = R. The seed's packings are monodisperse.
 use super::{check_gap, check_theta, check_volume, BridgeError};

@@ -351,7 +351,7 @@ fn contact_suction(
 }
 
 /// The contact (S = 0) bridge of volume `v`: V grows with δ1 along S = 0, so a bracketed Brent in
-/// δ1 over [`contact_suction`].
+/// δ1 over `contact_suction` (private: the contact bridge's suction at fixed δ1).
 pub fn contact_solution(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Shot, BridgeError> {
     check_volume(v)?;
     check_ratio(r)?;
