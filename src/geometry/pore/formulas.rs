@@ -375,9 +375,15 @@ pub(crate) fn equal_sector_volume_from_arg(half_sum: f64, r: f64) -> f64 {
 #[inline(never)]
 pub(crate) fn unequal_sector_volume(l: [f64; 6], n: f64, r: [f64; 4]) -> f64 {
     let dv = vos_denominators(l);
+    sector_sum([0, 1, 2, 3].map(|v| math::atan2(n, dv[v])), r)
+}
+
+/// Σ_v Ω_v R_v³/3 from the half solid angles Ω_v / 2, in one fixed order (every caller's bits).
+#[inline(always)]
+fn sector_sum(half: [f64; 4], r: [f64; 4]) -> f64 {
     let mut g = 0.0;
     for v in 0..4 {
-        let omega = 2.0 * math::atan2(n, dv[v]);
+        let omega = 2.0 * half[v];
         g += omega * r[v] * r[v] * r[v] / 3.0;
     }
     g
@@ -393,17 +399,13 @@ pub(crate) fn unequal_sector_volume_from_halves(
     n: f64,
     r: [f64; 4],
 ) -> f64 {
-    let mut g = 0.0;
-    for v in 0..4 {
-        let h = if half[v].is_nan() {
-            library_half_angle(l, n, v)
-        } else {
-            half[v]
-        };
-        let omega = 2.0 * h;
-        g += omega * r[v] * r[v] * r[v] / 3.0;
+    let mut h = half;
+    for (v, x) in h.iter_mut().enumerate() {
+        if x.is_nan() {
+            *x = library_half_angle(l, n, v);
+        }
     }
-    g
+    sector_sum(h, r)
 }
 
 /// Ω_v / 2 by the library, for a lane outside [`crate::math::fdlibm_atan2::atan2_lane`]'s
@@ -532,8 +534,8 @@ pub(crate) fn face_finish_parts(b: &FaceBase, r: [f64; 3], sectors: f64, throat:
 #[inline(never)]
 fn face_hot_unequal(p: [Vec3; 3], r: [f64; 3]) -> FaceHot {
     let b = FaceBase::new(p);
-    let a0 = math::atan2(b.nn, b.u.dot(&b.v));
-    let a1 = math::atan2(b.nn, -b.u.dot(&b.w));
+    let (x0, x1) = face_angle_abscissae(p);
+    let (a0, a1) = (math::atan2(b.nn, x0), math::atan2(b.nn, x1));
     face_finish(
         || p,
         r,
@@ -562,7 +564,7 @@ pub(crate) fn face_angle_abscissae(p: [Vec3; 3]) -> (f64, f64) {
 
 /// [`face_hot_unequal`] from lane results ([`super::lanes::face_unequal_lanes`]): the angles
 /// `a0`, `a1` (NaN where the lane `atan2` needs the library) and the Apollonius root with its
-/// validity; `b` needs only the scalars the finish reads, and `p()` is read only where a lane
+/// validity; `p()` is read only where a lane
 /// left something to the scalar code or for the rare exact poke-through test. The same
 /// operations, so the same bits.
 #[inline(always)]
@@ -574,7 +576,7 @@ pub(crate) fn face_finish_unequal(
     root: (f64, bool),
 ) -> FaceHot {
     let (a0, a1) = if a[0].is_nan() || a[1].is_nan() {
-        library_face_angles(p(), a)
+        library_face_angles(p(), b.nn, a)
     } else {
         (a[0], a[1])
     };
@@ -589,21 +591,18 @@ pub(crate) fn face_finish_unequal(
 /// The face angles a lane left NaN, by the library.
 #[cold]
 #[inline(never)]
-fn library_face_angles(p: [Vec3; 3], a: [f64; 2]) -> (f64, f64) {
-    let b = FaceBase::new(p);
+fn library_face_angles(p: [Vec3; 3], nn: f64, a: [f64; 2]) -> (f64, f64) {
     let (x0, x1) = face_angle_abscissae(p);
     (
-        fdlibm_atan2::or_library(a[0], b.nn, x0),
-        fdlibm_atan2::or_library(a[1], b.nn, x1),
+        fdlibm_atan2::or_library(a[0], nn, x0),
+        fdlibm_atan2::or_library(a[1], nn, x1),
     )
 }
 
-/// Side vectors, normal and squared lengths of a throat triangle.
+/// Normal and squared side lengths of a throat triangle, from its side vectors u = p1 − p0,
+/// v = p2 − p0, w = p2 − p1 (which [`face_angle_abscissae`] forms the same way).
 #[derive(Clone, Copy)]
 pub(crate) struct FaceBase {
-    pub u: Vec3,
-    pub v: Vec3,
-    pub w: Vec3,
     pub n2: f64,
     pub nn: f64,
     pub lu2: f64,
@@ -619,9 +618,6 @@ impl FaceBase {
         let w = p[2] - p[1];
         let n2 = u.cross(&v).norm_squared();
         FaceBase {
-            u,
-            v,
-            w,
             n2,
             nn: n2.sqrt(),
             lu2: u.norm_squared(),
@@ -632,7 +628,7 @@ impl FaceBase {
 }
 
 /// Area, clamped void area and poke-through flag, given the grain sectors and throat radius.
-/// Reads `b`'s scalars only (not its side vectors) and `p()` only for the rare exact test.
+/// Reads `p()` only for the rare exact test.
 #[inline(always)]
 fn face_finish(
     p: impl FnOnce() -> [Vec3; 3],

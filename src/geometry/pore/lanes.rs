@@ -273,14 +273,10 @@ impl FaceOut {
         }
     }
 
-    /// Lane `j` as a [`formulas::FaceBase`] (side vectors zero: the finishing step does not
-    /// read them).
+    /// Lane `j` as a [`formulas::FaceBase`].
     #[inline(always)]
     pub fn base(&self, j: usize) -> formulas::FaceBase {
         formulas::FaceBase {
-            u: Vec3::zeros(),
-            v: Vec3::zeros(),
-            w: Vec3::zeros(),
             n2: self.n2[j],
             nn: self.nn[j],
             lu2: self.lu2[j],
@@ -311,16 +307,7 @@ pub(super) fn face_lanes(i: &FaceIn, o: &mut FaceOut) {
 #[inline(always)]
 pub(super) fn face_finish_lanes(o: &mut FaceOut, r: f64) {
     for j in 0..CH {
-        let b = formulas::FaceBase {
-            u: Vec3::zeros(),
-            v: Vec3::zeros(),
-            w: Vec3::zeros(),
-            n2: o.n2[j],
-            nn: o.nn[j],
-            lu2: o.lu2[j],
-            lv2: o.lv2[j],
-            lw2: o.lw2[j],
-        };
+        let b = o.base(j);
         let f = formulas::face_finish_parts(&b, [r; 3], formulas::equal_sectors(r), o.rcc[j] - r);
         o.area[j] = f.area;
         o.void_area[j] = f.void_area;

@@ -194,6 +194,8 @@ pub(super) fn refresh_faces<P: Point3, I: Ids>(
                     (fu.rho[j], fu.ok[j]),
                 )
             } else {
+                // Unequal radii without their lanes: not reached from `refresh_radii`, which
+                // sets `unequal` whenever radii differ; kept so the pass is right for any call.
                 formulas::face_hot(gather(tri), r)
             };
             (area[i], void_area[i], throat[i], flags[i]) =
@@ -332,6 +334,7 @@ pub(super) fn refresh_cells<P: Point3, I: Ids>(
             } else if unequal {
                 formulas::unequal_sector_volume_from_halves(lanes::lane4(&half, j), l, n, r)
             } else {
+                // As in the face pass: not reached from `refresh_radii`.
                 formulas::unequal_sector_volume(l, n, r)
             };
             let (v, pv, clamped) = formulas::cell_volumes(n, gv);
