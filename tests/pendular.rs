@@ -164,7 +164,7 @@ fn wetting_reaches_the_target_liquid_content_exactly() {
         advance(&mut w, &p, &mut ws, 1);
     }
     assert!(w.liquid.is_none(), "dry during compaction");
-    let ext = wetgran::step::solid::detect::box_extents(&w);
+    let ext = w.box_extents();
     let v_void = ext[0].unwrap() * ext[1].unwrap() * ext[2].unwrap() - w.particles.volume();
     let n = w.particles.len() as u32;
     let eligible = |i: u32| {
@@ -190,7 +190,7 @@ fn wetting_reaches_the_target_liquid_content_exactly() {
         liq.total,
         0.002 * v_void
     );
-    let i1 = wetgran::step::events::bridges::i1_pairs(&w, p.liquid.as_ref().unwrap());
+    let i1 = wetgran::step::liquid::wetting::i1_pairs(&w, p.liquid.as_ref().unwrap());
     assert_eq!(i1.unwrap().unwrap(), 0, "pendular at 0.2 %");
     assert!(expected.len() > 20, "{} bridges", expected.len());
     let keys: Vec<u64> = liq.bridges.iter().map(|b| b.key).collect();
@@ -236,7 +236,7 @@ fn i1_pairs_are_reported_during_the_run() {
     let counts: Vec<u64> = cells.iter().filter_map(|c| c.parse().ok()).collect();
     assert_eq!(r.world.liquid.as_ref().unwrap().bridges.len(), 3);
     let direct =
-        wetgran::step::events::bridges::i1_pairs(&r.world, r.params.liquid.as_ref().unwrap())
+        wetgran::step::liquid::wetting::i1_pairs(&r.world, r.params.liquid.as_ref().unwrap())
             .unwrap()
             .unwrap();
     assert_eq!(direct, 3);

@@ -41,12 +41,12 @@ fn liquid_stage_allocates_nothing_per_step() {
         .position(|wl| wl.name == "x_min")
         .expect("box walls");
     let mut planes = Vec::new();
-    wetgran::step::liquid::update(&mut w, &p, &mut planes).unwrap();
+    wetgran::step::liquid::geometry::refresh(&mut w, &p, &mut planes).unwrap();
     let first = w.pores.as_ref().unwrap().vertex_eligible().to_vec();
     let before = common::allocations();
     for _ in 0..5 {
         w.walls[side].offset += 0.1;
-        wetgran::step::liquid::update(&mut w, &p, &mut planes).unwrap();
+        wetgran::step::liquid::geometry::refresh(&mut w, &p, &mut planes).unwrap();
     }
     let allocs = common::allocations() - before;
     let changed = w

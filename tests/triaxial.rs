@@ -82,10 +82,7 @@ fn side_walls_balance_the_confining_stress() {
     let mut impulse_balance = [0.0; 4];
     let mut applied = [0.0; 4];
     for _ in 0..300 {
-        let areas: Vec<f64> = sides
-            .iter()
-            .map(|&k| wetgran::step::solid::detect::wall_area(&w, k))
-            .collect();
+        let areas: Vec<f64> = sides.iter().map(|&k| w.wall_area(k)).collect();
         wetgran::step::step(&mut w, &p, &mut ws).unwrap();
         for &k in &sides {
             applied[k] += 20.0 * areas[k] * w.clock.dt;
@@ -193,7 +190,7 @@ fn shear_scales_with_stress() {
 /// with |φ̇| below the threshold.
 #[test]
 fn solid_fraction_rate_stop() {
-    use wetgran::scenario::phases::solid_fraction_rate;
+    use wetgran::step::phase::solid_fraction_rate;
     // Velocity walls: L_a(t) = L_a0 − (v_lo + v_hi) t, so φ̇/φ = Σ_a (v_lo + v_hi)/L_a.
     let moving = small()
         .replace("max_steps = 2500, min_steps = 300", "max_steps = 3")
@@ -206,7 +203,7 @@ fn solid_fraction_rate_stop() {
     let ext: Vec<f64> = ["x", "y", "z"]
         .iter()
         .enumerate()
-        .map(|(a, _)| wetgran::step::solid::detect::box_extents(&w)[a].unwrap())
+        .map(|(a, _)| w.box_extents()[a].unwrap())
         .collect();
     let phi = w.particles.volume() / (ext[0] * ext[1] * ext[2]);
     let exact = phi * (0.02 / ext[0] + 0.02 / ext[1] + 0.02 / ext[2]);

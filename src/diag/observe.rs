@@ -1,6 +1,5 @@
 //! Observables of the state for outputs: box extents, wall stresses, solid fraction.
 
-use crate::step::solid::detect::{box_extents, wall_area};
 use crate::step::StepStats;
 use crate::world::World;
 
@@ -31,7 +30,7 @@ pub struct Observables {
 }
 
 pub fn observe(world: &World, stats: &StepStats) -> Observables {
-    let ext = box_extents(world);
+    let ext = world.box_extents();
     let extents = [
         ext[0].unwrap_or(f64::NAN),
         ext[1].unwrap_or(f64::NAN),
@@ -40,7 +39,7 @@ pub fn observe(world: &World, stats: &StepStats) -> Observables {
     let volume = extents[0] * extents[1] * extents[2];
     let wall_stress: Vec<f64> = (0..world.walls.len())
         .map(|w| {
-            let a = wall_area(world, w);
+            let a = world.wall_area(w);
             // Mean force since the last row (the instantaneous one fluctuates with the walls'
             // inertia and the solver's residual); the last step's force before any average.
             let av = &world.averages;

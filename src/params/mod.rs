@@ -84,13 +84,104 @@ impl Default for SolverParams {
 pub struct Params {
     pub solver: SolverParams,
     /// The scenario's phases (settings and stop criteria), applied by stage 0.
-    pub phases: Vec<crate::scenario::PhaseSpec>,
+    pub phases: Vec<PhaseParams>,
     /// Output interval: averaged observables restart after each multiple of it.
     pub average_every: u64,
     /// Pendular liquid settings (None = dry).
-    pub liquid: Option<crate::scenario::LiquidSpec>,
+    pub liquid: Option<LiquidParams>,
     /// Threads of the NLGS sweep (0 or 1 = sequential). Not a scenario parameter: results
     /// are bit-identical for every thread count (the parallel sweep needs the coloured order,
     /// whose colours share no body), so it is a property of the run, set by `--threads`.
     pub threads: u32,
+}
+
+/// How a phase drives one wall (scenario key `phases[k].walls.NAME`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case", tag = "control")]
+pub enum WallDrive {
+    /// Held in place.
+    Fixed,
+    /// Constant normal speed (positive = into the sample).
+    Velocity { speed: f64 },
+    /// Constant speed = rate × the box extent along the wall's axis when the phase starts.
+    StrainRate { rate: f64 },
+    /// Stress-controlled with a finite mass.
+    Stress { stress: f64, mass: f64 },
+}
+
+/// When a phase ends (scenario key `phases[k].stop`): after `max_steps`, or once every given
+/// criterion holds, but not before `min_steps`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopCriteria {
+    pub max_steps: u64,
+    #[serde(default)]
+    pub min_steps: u64,
+    /// Kinetic energy per grain below this.
+    #[serde(default)]
+    pub kinetic_energy_per_grain: Option<f64>,
+    /// Every wall slower than this.
+    #[serde(default)]
+    pub wall_speed: Option<f64>,
+    /// |dφ/dt| of the box below this.
+    #[serde(default)]
+    pub solid_fraction_rate: Option<f64>,
+    /// |L_z − L_z,0| / L_z,0 at least this (L_z,0: when the phase started).
+    #[serde(default)]
+    pub axial_strain: Option<f64>,
+}
+
+impl StopCriteria {
+    /// Whether any criterion besides `max_steps` is given.
+    pub fn has_criteria(&self) -> bool {
+        self.kinetic_energy_per_grain.is_some()
+            || self.wall_speed.is_some()
+            || self.solid_fraction_rate.is_some()
+            || self.axial_strain.is_some()
+    }
+}
+
+/// One phase, as the step applies it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhaseParams {
+    pub name: String,
+    /// Particle–particle friction from this phase on (None = unchanged).
+    pub friction: Option<f64>,
+    /// Walls by name (validated to exist), in name order.
+    pub walls: Vec<(String, WallDrive)>,
+    pub stop: StopCriteria,
+}
+
+/// Which capillary bridge law gives the forces and the rupture distance (scenario key
+/// `liquid.law`); `step::liquid::law_for` turns it into the law itself.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawChoice {
+    /// Willett et al. (2000), closed form, with their rupture distance.
+    #[default]
+    Willett,
+    /// Willett's closed form with the coefficient as printed in the seed paper.
+    PaperPrinted,
+    /// The exact Young–Laplace bridge, interpolated from its table (θ = 5° only).
+    ExactTable,
+}
+
+/// The liquid, resolved from the scenario's `[liquid]` once: what the physics reads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiquidParams {
+    /// Index of the phase at whose start the liquid is put in.
+    pub start_phase: u32,
+    /// Film volume put on every grain (with `liquid_content` None).
+    pub film_volume: f64,
+    /// W_c = V_liquid / V_void condensed into bridges at the contacts, if given.
+    pub liquid_content: Option<f64>,
+    pub law: LawChoice,
+    /// Contact angle θ in radians.
+    pub contact_angle: f64,
+    /// Surface tension γ.
+    pub surface_tension: f64,
+    /// No liquid structure on a grain closer than this many radii to a wall.
+    pub wall_exclusion_radii: f64,
+    /// Pairs closer than this (in R of the smaller grain) form a bridge.
+    pub formation_gap: f64,
 }

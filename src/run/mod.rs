@@ -6,7 +6,8 @@ use crate::io::archive::{self, Keyframe};
 use crate::io::checkpoint::{self, CheckpointError};
 use crate::io::event_log;
 use crate::params::Params;
-use crate::scenario::{phases, Scenario};
+use crate::scenario::Scenario;
+use crate::step::phase;
 use crate::step::{self, StepError, Workspace};
 use crate::world::World;
 use std::fmt::Write as _;
@@ -142,7 +143,7 @@ impl Runner {
                         .join(", "),
                 });
             };
-            crate::scenario::phases::skip_to(&mut world, &params, k as u32);
+            phase::skip_to(&mut world, &params, k as u32);
         }
         Self::with_world(scenario, world, out)
     }
@@ -194,7 +195,7 @@ impl Runner {
         keyframes.cut(world.clock.step);
         let params = scenario.params();
         let started_at_step = world.clock.step;
-        let phase_name = phases::current_name(&world, &params).to_string();
+        let phase_name = phase::current_name(&world, &params).to_string();
         Ok(Runner {
             scenario,
             params,
@@ -219,7 +220,7 @@ impl Runner {
     /// Writes a checkpoint; with a `reason` it is a keyframe and goes into the archive index.
     fn save(&mut self, name: &str, reason: Option<&str>) -> Result<PathBuf, RunError> {
         let path = self.out.join("checkpoints").join(name);
-        let phase = phases::current_name(&self.world, &self.params).to_string();
+        let phase = phase::current_name(&self.world, &self.params).to_string();
         let header = checkpoint::save(
             &path,
             &self.world,
@@ -300,7 +301,7 @@ impl Runner {
             .params
             .liquid
             .as_ref()
-            .and_then(|l| crate::step::events::bridges::i1_pairs(&self.world, l))
+            .and_then(|l| crate::step::liquid::wetting::i1_pairs(&self.world, l))
             .and_then(|r| r.ok());
         match i1 {
             Some(n) => {
@@ -325,12 +326,12 @@ impl Runner {
         let every = self.scenario.output.series_every;
         let ck_every = self.scenario.output.checkpoint_every;
         let ck_seconds = self.scenario.output.keyframe_seconds;
-        if self.world.clock.step == 0 && !phases::finished(&self.world, &self.params) {
+        if self.world.clock.step == 0 && !phase::finished(&self.world, &self.params) {
             self.save(&format!("ckpt_{:010}.wgc", 0), Some("start"))?;
         }
         self.last_keyframe = Instant::now();
         loop {
-            if phases::finished(&self.world, &self.params)
+            if phase::finished(&self.world, &self.params)
                 || opts.until_step.is_some_and(|u| self.world.clock.step >= u)
             {
                 break;
@@ -351,7 +352,7 @@ impl Runner {
             }
             if phase_end {
                 let idx = self.world.phase.index;
-                let name = phases::current_name(&self.world, &self.params).to_string();
+                let name = phase::current_name(&self.world, &self.params).to_string();
                 self.save(&format!("phase_{idx}_{name}.wgc"), Some("phase_end"))?;
                 if let Some(last) = self.phase_log.last_mut() {
                     last.2 = Some(step);
@@ -368,11 +369,11 @@ impl Runner {
             let done = step - self.started_at_step;
             if let Some(b) = &bar {
                 b.set_position(done);
-                b.set_message(phases::current_name(&self.world, &self.params).to_string());
+                b.set_message(phase::current_name(&self.world, &self.params).to_string());
             } else if opts.progress && last_line.elapsed().as_secs_f64() > 10.0 {
                 eprintln!(
                     "progress: step {step} ({done}/{total} at most), phase {}, {:.0} s",
-                    phases::current_name(&self.world, &self.params),
+                    phase::current_name(&self.world, &self.params),
                     t0.elapsed().as_secs_f64()
                 );
                 last_line = Instant::now();
@@ -382,7 +383,7 @@ impl Runner {
             b.finish_and_clear();
         }
         self.series.flush().map_err(io_err(out))?;
-        let finished = phases::finished(&self.world, &self.params);
+        let finished = phase::finished(&self.world, &self.params);
         let final_name = if finished {
             "final.wgc".to_string()
         } else {

@@ -1,7 +1,7 @@
 //! The scenario schema. Every struct rejects unknown keys; every field has a documented
 //! default or is required. See `scenarios/README.md`.
 
-use crate::params::SolverParams;
+use crate::params::{LawChoice, SolverParams, StopCriteria, WallDrive};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -69,7 +69,7 @@ pub struct LiquidSpec {
     /// Bridge law: `willett` (Willett 2000, c = 1.05; default), `paper_printed` (the paper's
     /// printed c = 0.5), `exact_table` (tabulated Young–Laplace, rupture at the fold; θ = 5°).
     #[serde(default)]
-    pub law: LawSpec,
+    pub law: LawChoice,
     #[serde(default = "default_theta")]
     pub contact_angle_deg: f64,
     #[serde(default = "default_gamma")]
@@ -81,31 +81,6 @@ pub struct LiquidSpec {
     /// contacts at zero gap).
     #[serde(default = "default_formation_gap")]
     pub formation_gap: f64,
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LawSpec {
-    #[default]
-    Willett,
-    PaperPrinted,
-    ExactTable,
-}
-
-impl LawSpec {
-    pub fn law(self) -> crate::step::liquid::laws::bridge_table::BridgeLaw {
-        use crate::step::liquid::laws::bridge_table::BridgeLaw;
-        use crate::step::liquid::laws::willett2000::WillettCoefficient;
-        match self {
-            LawSpec::Willett => BridgeLaw::Willett {
-                coefficient: WillettCoefficient::Willett2000,
-            },
-            LawSpec::PaperPrinted => BridgeLaw::Willett {
-                coefficient: WillettCoefficient::PaperPrinted,
-            },
-            LawSpec::ExactTable => BridgeLaw::ExactTable,
-        }
-    }
 }
 
 fn default_theta() -> f64 {
@@ -146,24 +121,6 @@ impl Default for Material {
             cohesion_range: 0.0,
         }
     }
-}
-
-/// How one wall moves.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case", tag = "control")]
-pub enum ControlSpec {
-    Fixed,
-    Velocity {
-        speed: f64,
-    },
-    /// Moves along its normal to impose an axial strain rate: speed = rate × L_axis(phase start).
-    StrainRate {
-        rate: f64,
-    },
-    Stress {
-        stress: f64,
-        mass: f64,
-    },
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -280,32 +237,8 @@ pub struct PhaseSpec {
     pub friction: Option<f64>,
     /// Wall controls from this phase on, by wall name (others unchanged).
     #[serde(default)]
-    pub walls: std::collections::BTreeMap<String, ControlSpec>,
-    pub stop: StopSpec,
-}
-
-/// A phase ends at `max_steps`, or earlier once every given criterion holds (after
-/// `min_steps`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StopSpec {
-    pub max_steps: u64,
-    #[serde(default)]
-    pub min_steps: u64,
-    /// Kinetic energy per grain below this.
-    #[serde(default)]
-    pub kinetic_energy_per_grain: Option<f64>,
-    /// Largest wall speed below this.
-    #[serde(default)]
-    pub wall_speed: Option<f64>,
-    /// Solid fraction stable: |dφ/dt| below this (per time unit), from the box walls'
-    /// velocities, φ̇ = φ Σ_a (v_a,min + v_a,max)/L_a (velocities positive into the sample).
-    /// Needs `[walls.box]`.
-    #[serde(default)]
-    pub solid_fraction_rate: Option<f64>,
-    /// Axial strain ε_A = |L_z − L_z0|/L_z0 since the phase started at least this.
-    #[serde(default)]
-    pub axial_strain: Option<f64>,
+    pub walls: std::collections::BTreeMap<String, WallDrive>,
+    pub stop: StopCriteria,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

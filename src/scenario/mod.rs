@@ -7,7 +7,6 @@
 mod build;
 mod file;
 mod overrides;
-pub mod phases;
 mod validate;
 
 pub use build::build_world;
@@ -54,12 +53,44 @@ impl Scenario {
         crate::diag::hex(blake3::hash(self.resolved_toml().as_bytes()).as_bytes())
     }
 
+    /// The run parameters, resolved once from the (validated) scenario: phases with their
+    /// walls in name order, the liquid's start phase as an index and its angle in radians.
     pub fn params(&self) -> crate::params::Params {
-        crate::params::Params {
+        use crate::params::{LiquidParams, Params, PhaseParams};
+        let phases = self
+            .phases
+            .iter()
+            .map(|p| PhaseParams {
+                name: p.name.clone(),
+                friction: p.friction,
+                walls: p
+                    .walls
+                    .iter()
+                    .map(|(n, d)| (n.clone(), d.clone()))
+                    .collect(),
+                stop: p.stop.clone(),
+            })
+            .collect();
+        let liquid = self.liquid.as_ref().map(|l| LiquidParams {
+            // Validated: a named start phase exists; the first of that name starts it.
+            start_phase: l
+                .start_phase
+                .as_ref()
+                .and_then(|name| self.phases.iter().position(|p| &p.name == name))
+                .unwrap_or(0) as u32,
+            film_volume: l.film_volume,
+            liquid_content: l.liquid_content,
+            law: l.law,
+            contact_angle: l.contact_angle_deg * (std::f64::consts::PI / 180.0),
+            surface_tension: l.surface_tension,
+            wall_exclusion_radii: l.wall_exclusion_radii,
+            formation_gap: l.formation_gap,
+        });
+        Params {
             solver: self.solver.clone(),
-            phases: self.phases.clone(),
+            phases,
             average_every: self.output.series_every,
-            liquid: self.liquid.clone(),
+            liquid,
             threads: 1,
         }
     }

@@ -1,6 +1,7 @@
 //! Range checks with the key and line of the offending value.
 
 use super::file::*;
+use crate::params::{LawChoice, WallDrive};
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ScenarioError {
@@ -298,13 +299,13 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
             }
             let is_box = sc.walls.box_.is_some() && name.len() == 5 && name.as_bytes()[1] == b'_';
             match ctl {
-                ControlSpec::Fixed => {}
-                ControlSpec::Velocity { speed } => {
+                WallDrive::Fixed => {}
+                WallDrive::Velocity { speed } => {
                     if !speed.is_finite() {
                         c.fail(&wkey, "speed must be finite".into());
                     }
                 }
-                ControlSpec::StrainRate { rate } => {
+                WallDrive::StrainRate { rate } => {
                     if !rate.is_finite() {
                         c.fail(&wkey, "rate must be finite".into());
                     }
@@ -312,7 +313,7 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
                         c.fail(&wkey, "strain_rate control needs a box wall".into());
                     }
                 }
-                ControlSpec::Stress { stress, mass } => {
+                WallDrive::Stress { stress, mass } => {
                     c.non_negative(&format!("{wkey}.stress"), *stress);
                     c.positive(&format!("{wkey}.mass"), *mass);
                     let friction = if is_box {
@@ -395,7 +396,7 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
                 );
             }
         }
-        if l.law == LawSpec::ExactTable && l.contact_angle_deg != 5.0 {
+        if l.law == LawChoice::ExactTable && l.contact_angle_deg != 5.0 {
             c.fail(
                 "liquid.law",
                 "the exact table is tabulated for contact_angle_deg = 5 only".into(),

@@ -1,14 +1,16 @@
 //! The time step: one function that spells out the stage order (DESIGN.md §3).
 //!
 //! ```text
-//! 0 scenario hook → 1 detect → 2 external forces → 3 NLGS → 4 integrate + walls
-//!   → 5 liquid geometry/pressures → 6 liquid transport → 7 events → 8 clock
+//! 0 phase → 1 detect → 2 external forces → 3 NLGS → 4 integrate + walls
+//!   → 5 liquid geometry → 7 events → 7b capillary forces → 8 end of step
 //! ```
-//! Nothing else advances time. Stages with nothing to do return at once: a dry scene pays
-//! for no liquid work.
+//! Stage 6 (pressures and transport) has no work until the liquid clusters exist, so it is not
+//! in the step yet. Nothing else advances time. Stages with nothing to do return at once: a dry
+//! scene pays for no liquid work.
 
 pub mod events;
 pub mod liquid;
+pub mod phase;
 pub mod solid;
 
 use crate::params::Params;
@@ -20,24 +22,37 @@ use std::time::{Duration, Instant};
 /// Wall time spent in each stage (never feeds the physics).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StageTimers {
+    pub phase: Duration,
     pub detect: Duration,
     pub external: Duration,
     pub nlgs: Duration,
     pub integrate: Duration,
-    pub liquid: Duration,
+    pub geometry: Duration,
     pub events: Duration,
+    pub forces: Duration,
+    pub end: Duration,
 }
 
 impl StageTimers {
-    pub fn named(&self) -> [(&'static str, Duration); 6] {
+    /// The timers in stage order, by name (the names are the keys of summary.json's
+    /// `stage_seconds`).
+    pub fn named(&self) -> [(&'static str, Duration); 9] {
         [
+            ("phase", self.phase),
             ("detect", self.detect),
             ("external", self.external),
             ("nlgs", self.nlgs),
             ("integrate", self.integrate),
-            ("liquid", self.liquid),
+            ("geometry", self.geometry),
             ("events", self.events),
+            ("forces", self.forces),
+            ("end", self.end),
         ]
+    }
+
+    /// The liquid's share: geometry, events and forces.
+    pub fn liquid(&self) -> Duration {
+        self.geometry + self.events + self.forces
     }
 }
 
@@ -93,7 +108,7 @@ fn check_pendular(world: &World, params: &Params) -> Result<(), StepError> {
     let Some(l) = &params.liquid else {
         return Ok(());
     };
-    match events::bridges::i1_pairs(world, l) {
+    match liquid::wetting::i1_pairs(world, l) {
         None | Some(Ok(0)) => Ok(()),
         Some(Ok(pairs)) => Err(StepError::BeyondPendular {
             step: world.clock.step,
@@ -142,21 +157,24 @@ pub fn step_until(
 ) -> Result<bool, StepError> {
     ws.events.clear();
     let sp = &params.solver;
-    if crate::scenario::phases::finished(world, params) {
+    if phase::finished(world, params) {
         return Err(StepError::Finished {
             step: world.clock.step,
         });
     }
+
     // Stage 0 leaves a valid between-steps state (applying a phase's settings is idempotent and
     // the uninterrupted run applies them too), so on a failed step only the solver stream
     // needs restoring — and nothing is allocated per step for it.
+    let t = Instant::now();
     let was_dry = world.liquid.is_none();
-    crate::scenario::phases::begin_step(world, params);
+    phase::begin_step(world, params);
     let wetted = was_dry && world.liquid.is_some();
     if wetted {
         check_pendular(world, params)?;
     }
     let rng_before = world.rng.solver.clone();
+    ws.timers.phase += t.elapsed();
 
     let t = Instant::now();
     solid::detect::detect(world, sp, &mut ws.solid);
@@ -187,12 +205,13 @@ pub fn step_until(
     ws.timers.integrate += t.elapsed();
 
     let t = Instant::now();
-    ws.stats.network =
-        liquid::update(world, params, &mut ws.planes).map_err(|e| StepError::Network {
+    ws.stats.network = liquid::geometry::refresh(world, params, &mut ws.planes).map_err(|e| {
+        StepError::Network {
             step: world.clock.step,
             message: e.to_string(),
-        })?;
-    ws.timers.liquid += t.elapsed();
+        }
+    })?;
+    ws.timers.geometry += t.elapsed();
 
     let t = Instant::now();
     let how = events::Resolve { wetted, stop };
@@ -211,6 +230,7 @@ pub fn step_until(
     ws.timers.events += t.elapsed();
     if let Some(b) = ws.stats.bridges {
         if b.stopped {
+            // Replay: the state just before the event asked for; the step stays incomplete.
             return Ok(true);
         }
         // Liquid volume is an invariant: Σ film + Σ bridges = total, to round-off.
@@ -222,12 +242,23 @@ pub fn step_until(
         }
     }
 
+    let t = Instant::now();
+    if let Some(l) = &params.liquid {
+        liquid::forces::capillary_forces(world, l).map_err(|e| StepError::Liquid {
+            step: world.clock.step,
+            message: e.to_string(),
+        })?;
+    }
+    ws.timers.forces += t.elapsed();
+
+    let t = Instant::now();
     ws.total_sweeps += ws.stats.solve.sweeps as u64;
     if !ws.stats.solve.converged {
         ws.unconverged_steps += 1;
     }
     world.clock.step += 1;
     accumulate(world, params, &ws.stats);
-    crate::scenario::phases::end_step(world, params);
+    phase::end_step(world, params);
+    ws.timers.end += t.elapsed();
     Ok(false)
 }

@@ -52,3 +52,40 @@ impl Wall {
         (0..3).find(|&a| self.normal[a].abs() == 1.0)
     }
 }
+
+impl super::World {
+    /// Current extents of an axis-aligned box formed by walls with normals ±e_a, per axis.
+    pub fn box_extents(&self) -> [Option<f64>; 3] {
+        let mut out = [None; 3];
+        for (a, slot) in out.iter_mut().enumerate() {
+            let lo = self
+                .walls
+                .iter()
+                .find(|w| w.normal[a] == 1.0 && w.axis() == Some(a));
+            let hi = self
+                .walls
+                .iter()
+                .find(|w| w.normal[a] == -1.0 && w.axis() == Some(a));
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                *slot = Some(-hi.offset - lo.offset);
+            }
+        }
+        out
+    }
+
+    /// The area a wall's stress acts on, now.
+    pub fn wall_area(&self, w: usize) -> f64 {
+        let wall = &self.walls[w];
+        match wall.area {
+            AreaMode::Fixed(a) => a,
+            AreaMode::BoxFace => {
+                let ext = self.box_extents();
+                let a = wall
+                    .axis()
+                    .expect("BoxFace walls are axis-aligned (validated)");
+                let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+                ext[b].unwrap_or(0.0) * ext[c].unwrap_or(0.0)
+            }
+        }
+    }
+}

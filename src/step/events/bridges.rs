@@ -16,9 +16,10 @@
 
 use super::record::{self, Adjacency};
 use crate::io::event_log::{Criterion, EventBuffer};
-use crate::scenario::LiquidSpec;
+use crate::params::LiquidParams;
 use crate::step::liquid::laws::BridgeError;
-use crate::world::{split_key, Bridge, Liquid, PairForce, World};
+use crate::step::liquid::{gap, grain_eligible, law_for};
+use crate::world::{split_key, Bridge, Liquid, World};
 
 /// Seed volume of a bridge formed between two grains without film (in R³ of the smaller grain).
 const SEED_VOLUME: f64 = 1e-5;
@@ -44,84 +45,6 @@ pub struct BridgeStats {
     pub stopped: bool,
 }
 
-/// The liquid put in when its phase starts: every grain gets the film volume, or, for a target
-/// liquid content W_c, W_c·V_void is condensed into equal bridges at every force-carrying
-/// contact between eligible grains (films empty).
-pub fn wet(world: &World, l: &LiquidSpec) -> Liquid {
-    let n = world.particles.len();
-    let Some(wc) = l.liquid_content else {
-        let film = vec![l.film_volume; n];
-        let total = film.iter().sum();
-        return Liquid {
-            film,
-            bridges: Vec::new(),
-            total,
-            next_structure: 1,
-            next_event: 0,
-        };
-    };
-    let ext = crate::step::solid::detect::box_extents(world);
-    let box_volume: f64 = ext.iter().map(|e| e.unwrap_or(0.0)).product();
-    let v_void = box_volume - world.particles.volume();
-    let keys: Vec<u64> = world
-        .contacts
-        .keys
-        .iter()
-        .copied()
-        .filter(|&k| {
-            let (i, j) = split_key(k);
-            (j as usize) < n && eligible(world, l, i as usize) && eligible(world, l, j as usize)
-        })
-        .collect();
-    let each = if keys.is_empty() {
-        0.0
-    } else {
-        wc * v_void / keys.len() as f64
-    };
-    // Structure ids start at 1, in key order.
-    let bridges: Vec<Bridge> = (1..)
-        .zip(&keys)
-        .map(|(id, &key)| Bridge {
-            key,
-            volume: each,
-            id,
-        })
-        .collect();
-    // With no contact to hold it, the liquid stays on the grains as film.
-    let film = if keys.is_empty() {
-        vec![wc * v_void / n as f64; n]
-    } else {
-        vec![0.0; n]
-    };
-    let mut liq = Liquid {
-        film,
-        next_structure: bridges.len() as u64 + 1,
-        bridges,
-        total: 0.0,
-        next_event: 0,
-    };
-    liq.total = liq.volume();
-    liq
-}
-
-fn eligible(world: &World, l: &LiquidSpec, i: usize) -> bool {
-    let x = &world.particles.pos[i];
-    let r = world.particles.radius[i];
-    world
-        .walls
-        .iter()
-        .all(|w| w.distance(x) >= l.wall_exclusion_radii * r)
-}
-
-pub(super) fn gap(world: &World, i: usize, j: usize) -> f64 {
-    let p = &world.particles;
-    (p.pos[j] - p.pos[i]).norm() - p.radius[i] - p.radius[j]
-}
-
-pub(super) fn theta(l: &LiquidSpec) -> f64 {
-    l.contact_angle_deg * (std::f64::consts::PI / 180.0)
-}
-
 /// How one call of the stage is asked to run.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Resolve {
@@ -136,7 +59,7 @@ pub struct Resolve {
 /// event k of the step (the bridge list is valid; the step is then incomplete).
 pub fn resolve(
     world: &mut World,
-    l: &LiquidSpec,
+    l: &LiquidParams,
     candidates: &[u64],
     s: &mut BridgeScratch,
     log: &mut EventBuffer,
@@ -170,16 +93,16 @@ pub fn resolve(
 /// dead and new ones wait in `s.new`, so indices stay valid until [`resolve`] compacts.
 fn stages(
     world: &World,
-    l: &LiquidSpec,
+    l: &LiquidParams,
     candidates: &[u64],
     s: &mut BridgeScratch,
     log: &mut EventBuffer,
     how: Resolve,
     liq: &mut Liquid,
 ) -> Result<BridgeStats, BridgeError> {
-    let law = l.law.law();
+    let law = law_for(l.law);
     let n = world.particles.len();
-    let th = theta(l);
+    let th = l.contact_angle;
     let mut stats = BridgeStats::default();
     let ev = record::Event {
         world,
@@ -260,7 +183,7 @@ fn stages(
         let rmin = world.particles.radius[i].min(world.particles.radius[j]);
         let touching = world.contacts.keys.binary_search(&key).is_ok()
             || gap(world, i, j) <= l.formation_gap * rmin;
-        if touching && eligible(world, l, i) && eligible(world, l, j) {
+        if touching && grain_eligible(world, l, i) && grain_eligible(world, l, j) {
             s.forming[i] += 1;
             s.forming[j] += 1;
             s.forming_keys.push(key);
@@ -327,95 +250,4 @@ fn stages(
         stats.formed += 1;
     }
     Ok(stats)
-}
-
-/// The capillary force of every bridge for the next step (the scenario's law, along the centre
-/// line; explicit coupling as in the paper).
-pub fn capillary_forces(world: &mut World, l: &LiquidSpec) -> Result<(), BridgeError> {
-    let Some(liq) = &world.liquid else {
-        return Ok(());
-    };
-    let th = theta(l);
-    let law = l.law.law();
-    let mut forces = std::mem::take(&mut world.coupling.pair_forces);
-    forces.clear();
-    for b in &liq.bridges {
-        let (i, j) = split_key(b.key);
-        let p = &world.particles;
-        let s = gap(world, i as usize, j as usize).max(0.0);
-        let f = law.force_between(
-            s,
-            b.volume,
-            p.radius[i as usize],
-            p.radius[j as usize],
-            th,
-            l.surface_tension,
-        )?;
-        forces.push(PairForce {
-            i,
-            j,
-            attraction: f,
-        });
-    }
-    world.coupling.pair_forces = forces;
-    Ok(())
-}
-
-/// Criterion i1 as a diagnostic of the pendular model: the number of pairs of bridges on one
-/// grain whose wetted caps touch (angle between the two contact directions ≤ the sum of their
-/// filling half-angles on that grain). Filling angles come from the exact Young–Laplace table
-/// (θ = 5° only: None for another contact angle). Not on the hot path: called when the liquid
-/// is put in.
-pub fn i1_pairs(world: &World, l: &LiquidSpec) -> Option<Result<u32, BridgeError>> {
-    use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, DEFAULT_THETA};
-    let liq = world.liquid.as_ref()?;
-    if (theta(l) - DEFAULT_THETA).abs() > 1e-12 {
-        return None;
-    }
-    let table = match BridgeTable::default_table() {
-        Ok(t) => t,
-        Err(e) => return Some(Err(e)),
-    };
-    let p = &world.particles;
-    // Per grain: (unit direction towards the partner, filling half-angle on this grain).
-    let mut caps: Vec<Vec<(crate::math::Vec3, f64)>> = vec![Vec::new(); p.len()];
-    for b in &liq.bridges {
-        let (i, j) = split_key(b.key);
-        let (i, j) = (i as usize, j as usize);
-        let (big, small) = if p.radius[i] >= p.radius[j] {
-            (i, j)
-        } else {
-            (j, i)
-        };
-        let r1 = p.radius[big];
-        let s = gap(world, i, j).max(0.0) / r1;
-        // A bridge smaller than the table's smallest volume gets that volume's caps (an upper
-        // bound, a few degrees: such seeds cannot decide i1 either way).
-        let v = (b.volume / (r1 * r1 * r1)).max(table.grid().v_min);
-        let tb = match table.lookup(s, v, p.radius[small] / r1, BeyondFold::HoldFoldValues) {
-            Ok(Some(tb)) => tb,
-            Ok(None) => continue,
-            Err(e) => return Some(Err(e)),
-        };
-        let d = (p.pos[j] - p.pos[i]) / (p.pos[j] - p.pos[i]).norm();
-        let (di, dj) = if big == i {
-            (tb.delta1, tb.delta2)
-        } else {
-            (tb.delta2, tb.delta1)
-        };
-        caps[i].push((d, di));
-        caps[j].push((-d, dj));
-    }
-    let mut count = 0;
-    for c in &caps {
-        for a in 0..c.len() {
-            for b in a + 1..c.len() {
-                let angle = crate::math::acos(c[a].0.dot(&c[b].0).clamp(-1.0, 1.0));
-                if angle <= c[a].1 + c[b].1 {
-                    count += 1;
-                }
-            }
-        }
-    }
-    Some(Ok(count))
 }

@@ -1,7 +1,6 @@
 //! Stage 7: instability events. So far the pendular ones: the liquid put in (wetting), bridge
-//! rupture d3 (with redistribution) and formation at contact, then the capillary forces for the
-//! next step. Every event writes a record into the step's event buffer
-//! (`io::event_log`). A dry world does nothing here.
+//! rupture d3 (with redistribution) and formation at contact. Every event writes a record into
+//! the step's event buffer (`io::event_log`). A dry world does nothing here.
 
 pub mod bridges;
 pub mod record;
@@ -12,8 +11,7 @@ use crate::world::World;
 
 pub use bridges::Resolve;
 
-/// Returns the bridge statistics of this step (None when dry). When `how.stop` stopped the
-/// stage, the capillary forces are not recomputed (the step is left incomplete on purpose).
+/// Returns the bridge statistics of this step (None when dry).
 pub fn resolve(
     world: &mut World,
     params: &Params,
@@ -25,9 +23,5 @@ pub fn resolve(
     let (Some(l), Some(_)) = (params.liquid.as_ref(), world.liquid.as_ref()) else {
         return Ok(None);
     };
-    let stats = bridges::resolve(world, l, candidates, scratch, log, how)?;
-    if !stats.stopped {
-        bridges::capillary_forces(world, l)?;
-    }
-    Ok(Some(stats))
+    bridges::resolve(world, l, candidates, scratch, log, how).map(Some)
 }

@@ -114,7 +114,7 @@ impl Event<'_> {
         let p = &self.world.particles;
         let (ri, rj) = (p.radius[i as usize], p.radius[j as usize]);
         let r1 = ri.max(rj);
-        let s = super::bridges::gap(self.world, i as usize, j as usize).max(0.0) / r1;
+        let s = crate::step::liquid::gap(self.world, i as usize, j as usize).max(0.0) / r1;
         let v = b.volume / (r1 * r1 * r1);
         match BridgeTable::default_table()
             .and_then(|t| t.lookup(s, v, ri.min(rj) / r1, BeyondFold::HoldFoldValues))

@@ -1,50 +1,46 @@
-//! Stages 5–6: liquid geometry, pressures and transport. Only the pore-network geometry is
-//! refreshed so far (from the new positions, topology kept); a world without a network — every
-//! dry scene — does no work here.
+//! The liquid stages of the step: geometry (stage 5, the pore network's region), the
+//! capillary forces for the next step (after the events), and the liquid put in at the start of
+//! its phase. The laws live in [`laws`], one file per source.
+
+pub mod forces;
+pub mod geometry;
 pub mod laws;
+pub mod wetting;
 
-use crate::geometry::pore::{PoreError, RefreshReport, WallExclusion, WallPlane};
-use crate::params::Params;
-use crate::world::World;
+use crate::params::LawChoice;
+use laws::bridge_table::BridgeLaw;
+use laws::willett2000::WillettCoefficient;
 
-/// Refreshes the pore network's liquid region for this step's walls: first the eligibility
-/// (no liquid structure on a vertex closer than the wall exclusion to any wall, paper §2.3;
-/// only the elements around grains that crossed it are updated), then the geometry of the
-/// region ([`crate::geometry::pore::PoreNetwork::refresh_region`]: the elements the liquid
-/// model reads, bit for bit what a full refresh gives them). The wall layers outside it, where
-/// the flat and poke-through cells are, keep their last values.
-///
-/// The exclusion is `liquid.wall_exclusion_radii` (default 2) times the largest grain radius:
-/// the network takes one distance for all vertices, and with the largest radius every vertex
-/// the per-grain rule of the bridges excludes is excluded here too (the same vertices in a
-/// monodisperse sample). `planes` is scratch space (allocation-free once it has room for the
-/// walls).
-pub fn update(
-    world: &mut World,
-    params: &Params,
-    planes: &mut Vec<WallPlane>,
-) -> Result<Option<RefreshReport>, PoreError> {
-    let Some(net) = world.pores.as_mut() else {
-        return Ok(None);
-    };
-    planes.clear();
-    for (i, w) in world.walls.iter().enumerate() {
-        let normal = [w.normal.x, w.normal.y, w.normal.z];
-        let plane = WallPlane::new(normal, w.offset).ok_or(PoreError::BadPlane {
-            index: i as u32,
-            normal,
-        })?;
-        planes.push(plane);
+/// The bridge law a scenario's `liquid.law` names.
+pub fn law_for(choice: LawChoice) -> BridgeLaw {
+    match choice {
+        LawChoice::Willett => BridgeLaw::Willett {
+            coefficient: WillettCoefficient::Willett2000,
+        },
+        LawChoice::PaperPrinted => BridgeLaw::Willett {
+            coefficient: WillettCoefficient::PaperPrinted,
+        },
+        LawChoice::ExactTable => BridgeLaw::ExactTable,
     }
-    let (pos, radius) = (&world.particles.pos, &world.particles.radius);
-    let radii = params
-        .liquid
-        .as_ref()
-        .map_or(WallExclusion::DEFAULT_RADII, |l| l.wall_exclusion_radii);
-    let r_max = radius.iter().fold(0.0, |m: f64, &r| m.max(r));
-    let excl = WallExclusion {
-        distance: radii * r_max,
-    };
-    net.update_eligibility(pos, planes, excl)?;
-    net.refresh_region(pos, radius).map(Some)
+}
+
+/// Surface gap between grains i and j (negative: overlap).
+pub fn gap(world: &crate::world::World, i: usize, j: usize) -> f64 {
+    let p = &world.particles;
+    (p.pos[j] - p.pos[i]).norm() - p.radius[i] - p.radius[j]
+}
+
+/// Whether grain i may carry liquid structures: at least `wall_exclusion_radii` of its radii
+/// from every wall (paper §2.3).
+pub fn grain_eligible(
+    world: &crate::world::World,
+    l: &crate::params::LiquidParams,
+    i: usize,
+) -> bool {
+    let x = &world.particles.pos[i];
+    let r = world.particles.radius[i];
+    world
+        .walls
+        .iter()
+        .all(|w| w.distance(x) >= l.wall_exclusion_radii * r)
 }

@@ -2,42 +2,7 @@
 
 use super::{Body, SolidWorkspace};
 use crate::params::SolverParams;
-use crate::world::{AreaMode, World};
-
-/// Current extents of an axis-aligned box formed by walls with normals ±e_a, per axis.
-pub fn box_extents(world: &World) -> [Option<f64>; 3] {
-    let mut out = [None; 3];
-    for (a, slot) in out.iter_mut().enumerate() {
-        let lo = world
-            .walls
-            .iter()
-            .find(|w| w.normal[a] == 1.0 && w.axis() == Some(a));
-        let hi = world
-            .walls
-            .iter()
-            .find(|w| w.normal[a] == -1.0 && w.axis() == Some(a));
-        if let (Some(lo), Some(hi)) = (lo, hi) {
-            *slot = Some(-hi.offset - lo.offset);
-        }
-    }
-    out
-}
-
-/// The area a wall's stress acts on, now.
-pub fn wall_area(world: &World, w: usize) -> f64 {
-    let wall = &world.walls[w];
-    match wall.area {
-        AreaMode::Fixed(a) => a,
-        AreaMode::BoxFace => {
-            let ext = box_extents(world);
-            let a = wall
-                .axis()
-                .expect("BoxFace walls are axis-aligned (validated)");
-            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-            ext[b].unwrap_or(0.0) * ext[c].unwrap_or(0.0)
-        }
-    }
-}
+use crate::world::World;
 
 /// Alert distance for this step: the configured distance plus a bound on how far two bodies
 /// can approach each other in one step (largest particle speed twice, plus the fastest wall).
@@ -136,7 +101,7 @@ pub fn free_velocities(world: &World, ws: &mut SolidWorkspace) {
             crate::world::WallControl::Fixed => speed = 0.0,
             crate::world::WallControl::Velocity { speed: s } => speed = s,
             crate::world::WallControl::Stress { stress, mass } => {
-                speed += dt * stress * wall_area(world, w) / mass;
+                speed += dt * stress * world.wall_area(w) / mass;
             }
         }
         let v = wall.normal * speed;

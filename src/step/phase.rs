@@ -1,8 +1,7 @@
-//! Stage 0 (phase start: apply its settings) and stage 8 (phase stop criteria).
+//! Stage 0 (phase start: apply its settings, put the liquid in) and the end of stage 8
+//! (phase stop criteria), with what drivers ask of the phases between steps.
 
-use super::file::{ControlSpec, PhaseSpec};
-use crate::params::Params;
-use crate::step::solid::detect::box_extents;
+use crate::params::{Params, PhaseParams, WallDrive};
 use crate::world::{WallControl, World};
 
 /// Stage 0. Moves to the next phase if the last one ended, and applies the settings of a
@@ -36,18 +35,14 @@ pub fn skip_to(world: &mut World, params: &Params, k: u32) {
     ph.ended = false;
 }
 
-fn apply(world: &mut World, spec: &PhaseSpec, params: &Params) {
-    // Put the liquid in at the start of its phase (default: the first phase).
+fn apply(world: &mut World, spec: &PhaseParams, params: &Params) {
+    // Put the liquid in at the start of its phase.
     if let Some(l) = &params.liquid {
-        let starts_here = match &l.start_phase {
-            Some(name) => name == &spec.name,
-            None => world.phase.index == 0,
-        };
-        if starts_here && world.liquid.is_none() {
-            world.liquid = Some(crate::step::events::bridges::wet(world, l));
+        if l.start_phase == world.phase.index && world.liquid.is_none() {
+            world.liquid = Some(super::liquid::wetting::wet(world, l));
         }
     }
-    let ext = box_extents(world);
+    let ext = world.box_extents();
     let extents = [
         ext[0].unwrap_or(0.0),
         ext[1].unwrap_or(0.0),
@@ -61,15 +56,15 @@ fn apply(world: &mut World, spec: &PhaseSpec, params: &Params) {
             continue; // validated: cannot happen for a scenario that passed validation
         };
         wall.control = match *ctl {
-            ControlSpec::Fixed => WallControl::Fixed,
-            ControlSpec::Velocity { speed } => WallControl::Velocity { speed },
-            ControlSpec::StrainRate { rate } => {
+            WallDrive::Fixed => WallControl::Fixed,
+            WallDrive::Velocity { speed } => WallControl::Velocity { speed },
+            WallDrive::StrainRate { rate } => {
                 let a = wall.axis().unwrap_or(2);
                 WallControl::Velocity {
                     speed: rate * extents[a],
                 }
             }
-            ControlSpec::Stress { stress, mass } => WallControl::Stress { stress, mass },
+            WallDrive::Stress { stress, mass } => WallControl::Stress { stress, mass },
         };
         wall.velocity = match wall.control {
             WallControl::Fixed => 0.0,
@@ -94,11 +89,7 @@ pub fn end_step(world: &mut World, params: &Params) {
     let stop = &spec.stop;
     let steps_in = world.clock.step - world.phase.start_step;
     let mut done = steps_in >= stop.max_steps;
-    let any = stop.kinetic_energy_per_grain.is_some()
-        || stop.wall_speed.is_some()
-        || stop.solid_fraction_rate.is_some()
-        || stop.axial_strain.is_some();
-    if !done && any && steps_in >= stop.min_steps {
+    if !done && stop.has_criteria() && steps_in >= stop.min_steps {
         let mut all = true;
         if let Some(e) = stop.kinetic_energy_per_grain {
             let n = world.particles.len().max(1) as f64;
@@ -112,7 +103,7 @@ pub fn end_step(world: &mut World, params: &Params) {
         }
         if let Some(e) = stop.axial_strain {
             let lz0 = world.phase.extents_at_start[2];
-            let lz = box_extents(world)[2].unwrap_or(lz0);
+            let lz = world.box_extents()[2].unwrap_or(lz0);
             all &= lz0 > 0.0 && (lz - lz0).abs() / lz0 >= e;
         }
         done = all;
@@ -124,7 +115,7 @@ pub fn end_step(world: &mut World, params: &Params) {
 /// (velocities positive into the sample). None without a complete box.
 pub fn solid_fraction_rate(world: &World) -> Option<f64> {
     let (mut rate, mut vol) = (0.0, 1.0);
-    for (a, l) in box_extents(world).into_iter().enumerate() {
+    for (a, l) in world.box_extents().into_iter().enumerate() {
         let l = l.filter(|&l| l > 0.0)?;
         let v: f64 = world
             .walls
