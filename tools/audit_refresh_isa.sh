@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Audits the vector builds of the pore-network refresh for instructions whose results could
 # differ from the scalar IEEE operations, which would break the determinism contract's "any
-# instruction set gives the same bytes" (README). Every build must use only IEEE add, sub,
+# instruction set gives the same bytes" (README, ARCHITECTURE.md). Every build must use only IEEE add, sub,
 # mul, div, sqrt, compares, min/max, blends, moves, shuffles and integer ops.
 #
 # Usage: tools/audit_refresh_isa.sh [BINARY]   (default: builds the delaunay bench)

@@ -2,7 +2,7 @@
 """Runs the whole Delaunay bench several times and summarizes the minima per case.
 
 Why: on a shared machine one run's minima move by 5 % within an hour and by 2x between hours
-(benches/delaunay.md, "Method"), so a single run says little about the issue's goals (5 000
+(benches/delaunay.md, "Method"), so a single run says little about the goals (5 000
 points built in under 20 ms, the 5 000-grain network refreshed in under 2 ms on one core).
 This prints, per case, the smallest and the largest of the runs' minima and, for the cases a
 goal applies to, in how many runs the minimum was under it. Every run's full output is kept.
