@@ -109,15 +109,16 @@ fn nan_mid_run_leaves_a_last_good_checkpoint() {
     assert!(s["error"].as_str().unwrap().contains("non-finite"));
 }
 
-/// A pore network that decodes but does not hold together (a table of the wrong length, an
-/// id out of range, a far vertex on a hull face) is an error naming the table, never a panic
-/// in a later refresh: every table the refresh and the liquid region index is checked when
-/// the network is deserialized. JSON here so that single entries can be changed; a
+/// A saved pore network (topology and eligibility) that decodes but does not hold together
+/// (a table of the wrong length, an id out of range) is an error naming the table, never a
+/// panic in a later refresh: every table the refresh and the liquid region index is checked
+/// when the network is deserialized. JSON here so that single entries can be changed; a
 /// checkpoint's bincode goes through the same `TryFrom`.
 #[test]
 fn inconsistent_saved_pore_network_is_an_error() {
     use serde_json::Value;
-    use wetgran::geometry::pore::PoreNetwork;
+    use wetgran::geometry::delaunay::Triangulation;
+    use wetgran::world::Network;
     type Tamper = Box<dyn Fn(&mut Value)>;
     // 80 grains at pseudo-random places in a box of side 12 (a fixed LCG: no ties).
     let mut x = 12345u64;
@@ -128,13 +129,12 @@ fn inconsistent_saved_pore_network_is_an_error() {
         (x >> 11) as f64 / (1u64 << 53) as f64 * 12.0
     };
     let pts: Vec<[f64; 3]> = (0..80).map(|_| [next(), next(), next()]).collect();
-    let net = PoreNetwork::build(&pts, &[0.5; 80]).unwrap();
+    let net = Network::new(Triangulation::build(&pts).unwrap());
     let t = net.topology();
     let (nv, nc, nf, ne) = (80u64, t.num_cells(), t.num_faces(), t.num_edges());
-    let hull = (0..nf as u32).find(|&f| t.face_on_hull(f)).unwrap() as usize;
     let inner = (0..nf as u32).find(|&f| !t.face_on_hull(f)).unwrap() as usize;
     let good = serde_json::to_value(&net).unwrap();
-    assert!(serde_json::from_value::<PoreNetwork>(good.clone()).is_ok());
+    assert!(serde_json::from_value::<Network>(good.clone()).is_ok());
 
     let pop = |path: &[&str]| {
         let path: Vec<String> = path.iter().map(|s| s.to_string()).collect();
@@ -162,66 +162,60 @@ fn inconsistent_saved_pore_network_is_an_error() {
     };
     let none = u64::from(u32::MAX);
     let cases: Vec<(&str, Tamper)> = vec![
-        ("cell_neighbors: ", pop(&["topo", "cell_neighbors"])),
+        ("cell_neighbors: ", pop(&["topology", "cell_neighbors"])),
         (
             "cell_neighbors: id",
-            set(&["topo", "cell_neighbors"], &[0, 0], nc as u64 + 7),
+            set(&["topology", "cell_neighbors"], &[0, 0], nc as u64 + 7),
         ),
         (
             "cell_faces: id",
-            set(&["topo", "cell_faces"], &[0, 1], nf as u64),
+            set(&["topology", "cell_faces"], &[0, 1], nf as u64),
         ),
-        ("cell_faces: ", pop(&["topo", "cell_faces"])),
+        ("cell_faces: ", pop(&["topology", "cell_faces"])),
         (
             "cell_edges: id",
-            set(&["topo", "cell_edges"], &[3, 5], ne as u64),
+            set(&["topology", "cell_edges"], &[3, 5], ne as u64),
         ),
-        ("cells: id", set(&["topo", "cells"], &[2, 0], nv)),
-        ("faces: id", set(&["topo", "faces"], &[1, 2], nv + 1)),
-        ("edges: id", set(&["topo", "edges"], &[4, 1], none)),
+        ("cells: id", set(&["topology", "cells"], &[2, 0], nv)),
+        ("faces: id", set(&["topology", "faces"], &[1, 2], nv + 1)),
+        ("edges: id", set(&["topology", "edges"], &[4, 1], none)),
         (
             "face_cells (first)",
-            set(&["topo", "face_cells"], &[0, 0], none),
+            set(&["topology", "face_cells"], &[0, 0], none),
         ),
         (
             "face_cells (second)",
-            set(&["topo", "face_cells"], &[inner, 1], nc as u64),
+            set(&["topology", "face_cells"], &[inner, 1], nc as u64),
         ),
         (
             "edge_ring: id",
-            set(&["topo", "edge_ring"], &[0], nc as u64),
+            set(&["topology", "edge_ring"], &[0], nc as u64),
         ),
         (
             "edge_ring_offsets",
-            set(&["topo", "edge_ring_offsets"], &[1], 0x7fff_ffff),
+            set(&["topology", "edge_ring_offsets"], &[1], 0x7fff_ffff),
         ),
-        ("edge_on_hull", pop(&["topo", "edge_on_hull"])),
+        ("edge_on_hull", pop(&["topology", "edge_on_hull"])),
         (
             "vertex_cell_list: id",
-            set(&["topo", "vertex_cell_list"], &[0], nc as u64),
+            set(&["topology", "vertex_cell_list"], &[0], nc as u64),
         ),
-        ("vertex_cell_offsets", pop(&["topo", "vertex_cell_offsets"])),
         (
             "vertex_cell_offsets",
-            set(&["topo", "vertex_cell_offsets"], &[0], 1),
+            pop(&["topology", "vertex_cell_offsets"]),
         ),
-        ("vertex_on_hull", pop(&["topo", "vertex_on_hull"])),
-        ("far vertices", pop(&["face_far"])),
-        ("far vertex", set(&["face_far"], &[hull], 0)),
-        ("far vertex", set(&["face_far"], &[inner], nv)),
+        (
+            "vertex_cell_offsets",
+            set(&["topology", "vertex_cell_offsets"], &[0], 1),
+        ),
+        ("vertex_on_hull", pop(&["topology", "vertex_on_hull"])),
         ("vertex eligibility", pop(&["vertex_eligible"])),
-        ("cell circumcentre", pop(&["cells", "circumcentre"])),
-        ("cell flags", pop(&["cells", "flags"])),
-        ("cell pore radius", pop(&["cells", "pore_radius"])),
-        ("face throat radius", pop(&["faces", "throat_radius"])),
-        ("face eligibility", pop(&["faces", "eligible"])),
-        ("edge gap", pop(&["edges", "gap"])),
     ];
     for (want, tamper) in cases {
         let mut v = good.clone();
         tamper(&mut v);
         assert_ne!(v, good, "{want}: the tamper changed nothing");
-        let e = match serde_json::from_value::<PoreNetwork>(v) {
+        let e = match serde_json::from_value::<Network>(v) {
             Ok(_) => panic!("{want}: the tampered network was accepted"),
             Err(e) => e.to_string(),
         };

@@ -54,11 +54,12 @@ fn run_digest_info_resume() {
     let digest = summary["final_digest"].as_str().unwrap().to_string();
     assert_eq!(digest.len(), 64);
     assert!(summary["wall_seconds"]["stages"]["nlgs"].as_f64().unwrap() > 0.0);
-    assert!(
-        summary["pore_refresh_build"].is_null(),
-        "a world without a pore network runs no refresh: {}",
-        summary["pore_refresh_build"]
-    );
+    for stage in ["phase", "geometry", "events", "forces", "end"] {
+        assert!(
+            summary["wall_seconds"]["stages"][stage].is_number(),
+            "stage {stage} timed"
+        );
+    }
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert_eq!(
         series.lines().count(),
@@ -92,13 +93,11 @@ fn run_digest_info_resume() {
     assert_eq!(s2["final_digest"].as_str().unwrap(), digest);
     assert_eq!(s2["first_step"], 100);
 
-    // The same checkpoint with a pore network attached: the resumed run refreshes it every
-    // step, and its summary names the refresh build that ran.
+    // The same checkpoint with a pore network attached: the resumed run derives its geometry
+    // and refreshes it every step.
     let ck = wetgran::io::checkpoint::load(&mid).unwrap();
     let mut w = ck.world;
-    w.pores = Some(
-        wetgran::geometry::pore::PoreNetwork::build(&w.particles.pos, &w.particles.radius).unwrap(),
-    );
+    attach_network(&mut w);
     let h = &ck.header;
     let header =
         wetgran::io::checkpoint::header_for(&w, &h.scenario_name, &h.scenario_hash, &h.phase);
@@ -119,10 +118,7 @@ fn run_digest_info_resume() {
     let s3: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out3.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s3["steps"], 10);
-    assert_eq!(
-        s3["pore_refresh_build"],
-        wetgran::geometry::pore::RefreshIsa::detect().name()
-    );
+    assert!(s3["wall_seconds"]["stages"]["geometry"].as_f64().unwrap() > 0.0);
 
     // A reader that closes the pipe before the output (`wetgran digest … | head -0`) ends the
     // command quietly with success, not with a panic.

@@ -94,20 +94,29 @@ fn runner_resume_matches_uninterrupted_run() {
 }
 
 /// A world that carries a pore network refreshes it every step and still resumes byte for
-/// byte: the topology is saved with the state, the geometry follows the grains.
+/// byte: the topology and eligibility are saved with the state, the geometry is derived and
+/// follows the grains; after a load it is rebuilt, and where the liquid reads it (the region)
+/// it has the uninterrupted run's bits.
 #[test]
 fn resume_with_a_pore_network_is_byte_identical() {
     let (mut w, p, mut ws) = setup(SMALL_POUR);
-    assert!(w.pores.is_none(), "a dry scene builds no pore network");
+    assert!(w.liquid.is_none(), "a dry scene builds no pore network");
     common::advance(&mut w, &p, &mut ws, 5);
     assert!(
-        ws.stats.network.is_none(),
+        ws.stats.network.is_none() && ws.pores.network().is_none(),
         "and the liquid stage does nothing"
     );
-    let net = wetgran::geometry::pore::PoreNetwork::build(&w.particles.pos, &w.particles.radius)
-        .expect("network of the gas");
-    let cells0 = net.cells().volume.clone();
-    w.pores = Some(net);
+    attach_network(&mut w);
+    let cells0 = wetgran::geometry::pore::PoreNetwork::on_shared(
+        network(&w).topology().clone(),
+        None,
+        &w.particles.pos,
+        &w.particles.radius,
+    )
+    .unwrap()
+    .cells()
+    .volume
+    .clone();
     let mut reference = Vec::new();
     let mut w_ref = w.clone();
     let mut ws_ref = wetgran::step::Workspace::default();
@@ -117,7 +126,7 @@ fn resume_with_a_pore_network_is_byte_identical() {
     }
     assert!(ws_ref.stats.network.is_some());
     assert_ne!(
-        w_ref.pores.as_ref().unwrap().cells().volume,
+        ws_ref.pores.network().unwrap().cells().volume,
         cells0,
         "geometry must follow the grains"
     );
@@ -132,6 +141,21 @@ fn resume_with_a_pore_network_is_byte_identical() {
         wetgran::step::step(&mut w3, &p, &mut ws3).unwrap();
         assert_eq!(&world_digest(&w3), expected, "step {k}");
     }
+    let (a, b) = (
+        ws_ref.pores.network().unwrap(),
+        ws3.pores.network().unwrap(),
+    );
+    assert_eq!(a.vertex_eligible(), b.vertex_eligible());
+    let (ca, cb) = (a.cells(), b.cells());
+    let region: Vec<usize> = (0..ca.eligible.len()).filter(|&c| ca.eligible[c]).collect();
+    assert!(!region.is_empty());
+    for c in region {
+        assert_eq!(
+            ca.pore_volume[c].to_bits(),
+            cb.pore_volume[c].to_bits(),
+            "cell {c}"
+        );
+    }
 }
 
 /// The liquid stage refreshes the network's liquid region for the world's walls: after every
@@ -144,15 +168,13 @@ fn liquid_stage_refreshes_the_region_for_the_walls() {
     use wetgran::geometry::pore::{WallExclusion, WallPlane};
     let (mut w, p, mut ws) = setup(SMALL_POUR);
     common::advance(&mut w, &p, &mut ws, 140);
-    let net = wetgran::geometry::pore::PoreNetwork::build(&w.particles.pos, &w.particles.radius)
-        .expect("network of the pile");
-    w.pores = Some(net);
+    attach_network(&mut w);
     let r_max = w.particles.radius.iter().fold(0.0, |m: f64, &r| m.max(r));
     let (mut changed_eligibility, mut outside_stale) = (0, 0);
     let mut last_eligible: Option<Vec<bool>> = None;
     for k in 0..30 {
         wetgran::step::step(&mut w, &p, &mut ws).unwrap();
-        let net = w.pores.as_ref().unwrap();
+        let net = ws.pores.network().unwrap();
         let planes: Vec<WallPlane> = w
             .walls
             .iter()

@@ -590,16 +590,24 @@ fn wall_eligibility_matches_brute_force() {
     assert!(net.update_eligibility(&pts, &bad, excl).is_err());
 }
 
+/// The saved part (the world's `Network`: topology and eligibility) round-trips, the same
+/// input builds the same bytes, and the geometry derived on a reloaded topology equals the
+/// original network.
 #[test]
 fn network_serializes_and_rejects_bad_radii() {
     let pts = packing(3, 0.55, 9);
     let r = vec![1.0; pts.len()];
     let net = PoreNetwork::build(&pts, &r).unwrap();
+    let saved = wetgran::world::Network::new(net.topology().clone());
     let cfg = bincode::config::standard();
-    let bytes = bincode::serde::encode_to_vec(&net, cfg).unwrap();
-    let (back, _): (PoreNetwork, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
-    assert_eq!(back, net);
+    let bytes = bincode::serde::encode_to_vec(&saved, cfg).unwrap();
+    let (back, _): (wetgran::world::Network, usize) =
+        bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+    assert_eq!(back, saved);
+    let derived = PoreNetwork::on_shared(back.topology().clone(), None, &pts, &r).unwrap();
+    assert_eq!(derived, net);
     let again = PoreNetwork::build(&pts, &r).unwrap();
+    let again = wetgran::world::Network::new(again.topology().clone());
     assert_eq!(bincode::serde::encode_to_vec(&again, cfg).unwrap(), bytes);
     let mut bad = r.clone();
     bad[3] = -1.0;

@@ -14,9 +14,17 @@ mod common;
 #[global_allocator]
 static GLOBAL: common::Counting = common::Counting;
 
-/// The network's serialized bytes: equal bytes mean equal bits, NaN included.
+/// The network's geometry, eligibility and report as bytes: equal bytes mean equal bits, NaN
+/// included.
 fn bytes(n: &PoreNetwork) -> Vec<u8> {
-    bincode::serde::encode_to_vec(n, bincode::config::standard()).expect("serializes")
+    let all = (
+        n.cells(),
+        n.faces(),
+        n.edges(),
+        n.vertex_eligible(),
+        n.last_refresh(),
+    );
+    bincode::serde::encode_to_vec(all, bincode::config::standard()).expect("serializes")
 }
 
 fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
@@ -34,25 +42,22 @@ fn load(name: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
 fn liquid_stage_allocates_nothing_per_step() {
     let (mut w, p, mut ws) = common::setup(common::SMALL_POUR);
     common::advance(&mut w, &p, &mut ws, 140);
-    w.pores = Some(PoreNetwork::build(&w.particles.pos, &w.particles.radius).unwrap());
+    common::attach_network(&mut w);
     let side = w
         .walls
         .iter()
         .position(|wl| wl.name == "x_min")
         .expect("box walls");
-    let mut planes = Vec::new();
-    wetgran::step::liquid::geometry::refresh(&mut w, &p, &mut planes).unwrap();
-    let first = w.pores.as_ref().unwrap().vertex_eligible().to_vec();
+    let mut scratch = wetgran::step::liquid::geometry::PoreScratch::default();
+    wetgran::step::liquid::geometry::refresh(&mut w, &p, &mut scratch).unwrap();
+    let first = common::network(&w).vertex_eligible().to_vec();
     let before = common::allocations();
     for _ in 0..5 {
         w.walls[side].offset += 0.1;
-        wetgran::step::liquid::geometry::refresh(&mut w, &p, &mut planes).unwrap();
+        wetgran::step::liquid::geometry::refresh(&mut w, &p, &mut scratch).unwrap();
     }
     let allocs = common::allocations() - before;
-    let changed = w
-        .pores
-        .as_ref()
-        .unwrap()
+    let changed = common::network(&w)
         .vertex_eligible()
         .iter()
         .zip(&first)
@@ -65,9 +70,10 @@ fn liquid_stage_allocates_nothing_per_step() {
     assert_eq!(allocs, 0, "the liquid stage allocated");
 }
 
-/// A network equals its copy and its saved-and-loaded self, also with a flat cell whose
-/// circumcentre is NaN (the CD packing at ε_A = 1 % has one): equality of the geometry is
-/// bitwise. And one changed bit makes it unequal.
+/// A network equals its copy and the geometry derived afresh on its (shared) topology, as
+/// after a checkpoint's load, also with a flat cell whose circumcentre is NaN (the CD packing
+/// at ε_A = 1 % has one): equality of the geometry is bitwise. And one changed bit makes it
+/// unequal.
 #[test]
 fn network_equality_is_bitwise() {
     let (e0, radius) = load("cd_n5000_e0.csv.zst");
@@ -83,10 +89,17 @@ fn network_equality_is_bitwise() {
         .count();
     assert!(nan > 0, "the case needs a NaN circumcentre");
     assert!(net == net.clone());
-    let cfg = bincode::config::standard();
-    let bytes = bincode::serde::encode_to_vec(&net, cfg).unwrap();
-    let (back, _): (PoreNetwork, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
-    assert!(back == net, "a reloaded network equals the saved one");
+    let derived = PoreNetwork::on_shared(
+        net.shared_topology().clone(),
+        Some(net.vertex_eligible()),
+        &e1,
+        &radius,
+    )
+    .unwrap();
+    assert!(
+        derived == net,
+        "the geometry derived on the topology equals the refreshed one"
+    );
     // One grain moved by one ulp in x.
     let mut other = net.clone();
     let mut moved = e1.clone();

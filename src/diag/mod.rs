@@ -34,7 +34,6 @@ pub fn section_digests(w: &World) -> Vec<(&'static str, Digest)> {
         ("coupling", hash(&w.coupling)),
         ("rng", hash(&w.rng)),
         ("phase", hash(&w.phase)),
-        ("pores", hash(&w.pores)),
         ("averages", hash(&w.averages)),
         ("liquid", hash(&w.liquid)),
     ]

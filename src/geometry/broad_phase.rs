@@ -111,7 +111,7 @@ impl CellGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_chacha::rand_core::SeedableRng;
+    use rand_chacha::rand_core::{Rng, SeedableRng};
 
     #[test]
     fn matches_all_pairs_search_in_canonical_order() {
@@ -119,7 +119,8 @@ mod tests {
         let n = 400;
         let pos: Vec<Vec3> = (0..n)
             .map(|_| {
-                let mut u = || crate::world::rng_uniform(&mut rng) * 12.0;
+                // Uniform in [0, 12) from the top 53 bits.
+                let mut u = || (rng.next_u64() >> 11) as f64 * (12.0 / (1u64 << 53) as f64);
                 Vec3::new(u(), u(), u())
             })
             .collect();

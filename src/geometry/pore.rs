@@ -1,8 +1,9 @@
 //! Pore-body and throat geometry of the Delaunay network (liquid_model.md §2.2–2.3).
 //!
-//! A [`PoreNetwork`] owns the topology (a [`Triangulation`], saved in the world state and kept
-//! across steps while grains move, as the paper does up to 4–5 % strain) and per-element
-//! geometry arrays that [`PoreNetwork::refresh`] recomputes in place from new positions. The
+//! A [`PoreNetwork`] holds a topology (a [`Triangulation`], shared with the world state, which
+//! saves it: it is kept across steps while grains move, as the paper does up to 4–5 % strain)
+//! and per-element geometry arrays that [`PoreNetwork::refresh`] recomputes in place from new
+//! positions. The geometry is never saved: it is a function of the positions. The
 //! refresh also counts cells that became inverted and faces that stopped being locally Delaunay,
 //! so the caller can decide when to re-triangulate.
 //!
@@ -22,14 +23,13 @@ pub mod formulas;
 mod lanes;
 mod passes;
 mod region;
-mod saved;
 
 use crate::geometry::delaunay::{Triangulation, NONE};
 use crate::math::Vec3;
 use passes::{Every, Ids};
 use region::{Eligible, Marked, Region};
-use saved::SavedNetwork;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 pub use formulas::{
     CellDetail, FaceDetail, CELL_CLAMPED, CELL_DEGENERATE, CELL_INVERTED, CELL_OVERLAP,
@@ -368,12 +368,11 @@ pub struct RegionSize {
     pub delaunay_faces: u32,
 }
 
-/// Topology plus per-element geometry; part of the saved world state (all but the liquid
-/// region's bit sets, which are derived and rebuilt on deserialization).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "SavedNetwork")]
+/// Topology plus per-element geometry. The world saves the topology and the vertex
+/// eligibility (`world::Network`); this is the step's derived copy of the rest.
+#[derive(Debug, Clone, PartialEq)]
 pub struct PoreNetwork {
-    topo: Triangulation,
+    topo: Arc<Triangulation>,
     /// Far vertex of each face seen from `face_cells[f][0]` (the vertex of `face_cells[f][1]` not
     /// on the face), or [`NONE`] on the hull: the local Delaunay test needs it every refresh.
     face_far: Vec<u32>,
@@ -383,7 +382,6 @@ pub struct PoreNetwork {
     vertex_eligible: Vec<bool>,
     last: RefreshReport,
     /// Derived from `topo` and `vertex_eligible` (kept in step by `update_eligibility`).
-    #[serde(skip_serializing)]
     region: Region,
 }
 
@@ -395,7 +393,21 @@ impl PoreNetwork {
         pos: &[P],
         radius: &[f64],
     ) -> Result<Self, PoreError> {
+        Self::on_shared(Arc::new(topo), None, pos, radius)
+    }
+
+    /// Network on a shared topology (the world's) with the given vertex eligibility (None:
+    /// every vertex), geometry computed for `pos` / `radius`: the geometry of a saved network.
+    pub fn on_shared<P: Point3>(
+        topo: Arc<Triangulation>,
+        vertex_eligible: Option<&[bool]>,
+        pos: &[P],
+        radius: &[f64],
+    ) -> Result<Self, PoreError> {
         let nv = topo.num_vertices;
+        if let Some(ve) = vertex_eligible {
+            check_len("vertex eligibility", nv, ve.len())?;
+        }
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
         for (i, &r) in radius.iter().enumerate() {
@@ -455,7 +467,8 @@ impl PoreNetwork {
                 gap: vec![0.0; ne],
                 eligible: vec![true; ne],
             },
-            vertex_eligible: vec![true; nv as usize],
+            vertex_eligible: vertex_eligible
+                .map_or_else(|| vec![true; nv as usize], <[bool]>::to_vec),
             topo,
             last: RefreshReport::default(),
             region: Region::default(),
@@ -495,6 +508,10 @@ impl PoreNetwork {
     }
 
     pub fn topology(&self) -> &Triangulation {
+        &self.topo
+    }
+    /// The topology as shared with the world state.
+    pub fn shared_topology(&self) -> &Arc<Triangulation> {
         &self.topo
     }
     pub fn cells(&self) -> &CellArrays {

@@ -445,7 +445,6 @@ impl Runner {
             "error": error,
             "final_digest": hex(&world_digest(&self.world)),
             "section_digests": sections,
-            "pore_refresh_build": pore_refresh_build(&self.world),
             "wall_seconds": {
                 "total": t0.elapsed().as_secs_f64(),
                 "stages": timers,
@@ -603,17 +602,6 @@ impl Runner {
             "shear_phase": t.shear_phase,
         })
     }
-}
-
-/// Which instruction-set build of the pore-network refresh the liquid stage ran (every build
-/// gives the same bits; README, Determinism contract), so that timings are compared only
-/// between runs of the same build: `None` (null in `summary.json`) when the world carries no
-/// pore network, i.e. no refresh ran at all.
-pub fn pore_refresh_build(world: &World) -> Option<&'static str> {
-    world
-        .pores
-        .as_ref()
-        .map(|_| crate::geometry::pore::RefreshIsa::detect().name())
 }
 
 /// Mean and its standard error from `blocks` consecutive block means (None without data;

@@ -46,7 +46,6 @@ pub fn build_world(sc: &Scenario) -> Result<World, ScenarioError> {
         coupling: Coupling::default(),
         rng,
         phase: PhaseState::default(),
-        pores: None,
         averages: Averages::default(),
         liquid: None,
     })

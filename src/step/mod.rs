@@ -75,8 +75,8 @@ pub struct Workspace {
     /// This step's event records (the Runner appends them to the run's event log).
     pub events: crate::io::event_log::EventBuffer,
     pub stats: StepStats,
-    /// The walls as planes for the pore network's liquid eligibility (stage 5).
-    pub planes: Vec<crate::geometry::pore::WallPlane>,
+    /// The pore network's geometry, derived from the world's topology (stage 5).
+    pub pores: liquid::geometry::PoreScratch,
     pub timers: StageTimers,
     /// Solver totals over the run (for summaries).
     pub total_sweeps: u64,
@@ -205,7 +205,7 @@ pub fn step_until(
     ws.timers.integrate += t.elapsed();
 
     let t = Instant::now();
-    ws.stats.network = liquid::geometry::refresh(world, params, &mut ws.planes).map_err(|e| {
+    ws.stats.network = liquid::geometry::refresh(world, params, &mut ws.pores).map_err(|e| {
         StepError::Network {
             step: world.clock.step,
             message: e.to_string(),

@@ -11,7 +11,7 @@ mod rng;
 mod walls;
 
 pub use contacts::{key as contact_key, split as split_key, ContactKey, Contacts};
-pub use liquid::{Bridge, Liquid};
+pub use liquid::{Bridge, Liquid, Network};
 pub use particles::Particles;
 pub use rng::Rngs;
 pub use walls::{AreaMode, Wall, WallControl};
@@ -81,16 +81,12 @@ pub struct World {
     pub coupling: Coupling,
     pub rng: Rngs,
     pub phase: PhaseState,
-    /// The pore network of the grain centres (Delaunay topology + geometry), present only in
-    /// scenes with liquid: a dry scene builds none. The topology is saved (it is kept while the
-    /// grains move, paper §2.2, so rebuilding it from later positions would differ).
-    #[serde(default)]
-    pub pores: Option<crate::geometry::pore::PoreNetwork>,
     /// Running sums behind the averaged outputs (kept in the state so that a resumed run
     /// writes the same averages as an uninterrupted one).
     #[serde(default)]
     pub averages: Averages,
-    /// Pendular liquid (films and bridges), from the phase that puts it in; None when dry.
+    /// The liquid (films, bridges, the pore network's topology), from the phase that puts it
+    /// in; None when dry.
     #[serde(default)]
     pub liquid: Option<Liquid>,
 }

@@ -14,6 +14,26 @@ pub fn setup(toml: &str) -> (World, Params, Workspace) {
     (world, sc.params(), Workspace::default())
 }
 
+/// Puts the Delaunay network of the grain centres into the world's liquid (an empty liquid
+/// where the world is dry): what a wet run's network saves.
+pub fn attach_network(w: &mut World) {
+    let pts: Vec<[f64; 3]> = w.particles.pos.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let topo = wetgran::geometry::delaunay::Triangulation::build(&pts).expect("triangulation");
+    let n = w.particles.len();
+    let liq = w
+        .liquid
+        .get_or_insert_with(|| wetgran::world::Liquid::empty(n));
+    liq.network = Some(wetgran::world::Network::new(topo));
+}
+
+/// The world's saved pore network.
+pub fn network(w: &World) -> &wetgran::world::Network {
+    w.liquid
+        .as_ref()
+        .and_then(|l| l.network.as_ref())
+        .expect("a pore network")
+}
+
 pub fn advance(w: &mut World, p: &Params, ws: &mut Workspace, steps: u64) {
     for _ in 0..steps {
         step(w, p, ws).unwrap_or_else(|e| panic!("{e}"));

@@ -271,11 +271,6 @@ mod tests {
                 &net.edges.eligible
             )
         );
-        let cfg = bincode::config::standard();
-        let bytes = bincode::serde::encode_to_vec(net, cfg).unwrap();
-        let (back, _): (PoreNetwork, usize) =
-            bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
-        assert_eq!(&back, net);
     }
 
     /// A wall moving in by small steps: a few vertices change eligibility per step (the
@@ -310,30 +305,6 @@ mod tests {
             check_from_scratch(&net);
         }
         assert!(few >= 10 && many >= 2, "few {few}, many {many}");
-    }
-
-    /// A network whose ids do not hold together decodes to an error, not a panic, through the
-    /// checkpoints' bincode (`tests/checkpoint_errors.rs` tampers every table, through JSON).
-    #[test]
-    fn inconsistent_saved_network_is_an_error() {
-        let pts = grains(3, 7);
-        let net = PoreNetwork::build(&pts, &vec![1.0; pts.len()]).unwrap();
-        let cfg = bincode::config::standard();
-        let decode = |n: &PoreNetwork| {
-            let bytes = bincode::serde::encode_to_vec(n, cfg).unwrap();
-            bincode::serde::decode_from_slice::<PoreNetwork, _>(&bytes, cfg).map(|r| r.0)
-        };
-        assert_eq!(decode(&net).unwrap(), net);
-        let mut bad = [net.clone(), net.clone(), net.clone(), net.clone()];
-        bad[0].topo.cells[3][1] = 1_000;
-        bad[1].topo.face_cells[2][0] = 1_000_000;
-        bad[2].topo.edge_ring.push(0);
-        bad[2].topo.edge_ring_offsets.pop();
-        bad[3].vertex_eligible.pop();
-        for (k, b) in bad.iter().enumerate() {
-            let e = decode(b).expect_err("inconsistent network decoded");
-            assert!(e.to_string().contains("pore network"), "case {k}: {e}");
-        }
     }
 
     #[test]

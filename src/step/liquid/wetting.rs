@@ -19,6 +19,7 @@ pub fn wet(world: &World, l: &LiquidParams) -> Liquid {
             total,
             next_structure: 1,
             next_event: 0,
+            network: None,
         };
     };
     let ext = world.box_extents();
@@ -62,6 +63,7 @@ pub fn wet(world: &World, l: &LiquidParams) -> Liquid {
         bridges,
         total: 0.0,
         next_event: 0,
+        network: None,
     };
     liq.total = liq.volume();
     liq

@@ -1,3 +1,11 @@
+//! Everything the liquid model saves: films, bridges, the ids it hands out, and the pore
+//! network's topology and eligibility ([`network`]). The network's geometry is not here: it is
+//! a function of the positions, recomputed in the step's workspace (and after a load).
+
+mod network;
+
+pub use network::Network;
+
 use serde::{Deserialize, Serialize};
 
 /// Pendular liquid: films on the grains and two-grain bridges (paper §2.2.1). Every volume is
@@ -18,6 +26,9 @@ pub struct Liquid {
     pub next_structure: u64,
     /// The id the next instability event gets (monotone over the run, from 0).
     pub next_event: u64,
+    /// The pore network of the grain centres (topology and eligibility; None: the liquid lives
+    /// per contact only, as in every scenario so far).
+    pub network: Option<Network>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -29,6 +40,18 @@ pub struct Bridge {
 }
 
 impl Liquid {
+    /// No liquid yet on `n` grains (films empty, nothing to conserve), ids from the start.
+    pub fn empty(n: usize) -> Liquid {
+        Liquid {
+            film: vec![0.0; n],
+            bridges: Vec::new(),
+            total: 0.0,
+            next_structure: 1,
+            next_event: 0,
+            network: None,
+        }
+    }
+
     /// Σ film + Σ bridges, summed in a fixed order.
     pub fn volume(&self) -> f64 {
         self.film.iter().sum::<f64>() + self.bridges.iter().map(|b| b.volume).sum::<f64>()
