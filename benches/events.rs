@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use wetgran::diag::{hex, world_digest};
 use wetgran::io::{checkpoint, event_log};
 use wetgran::scenario::{build_world, Scenario};
-use wetgran::step::{step, Workspace};
+use wetgran::step::{step, step_recorded, Workspace};
 
 fn scenario(n: u32) -> String {
     common::dense_confined(
@@ -41,20 +41,24 @@ struct Pass {
 fn pass(w0: &wetgran::world::World, p: &wetgran::params::Params, steps: u64, log: bool) -> Pass {
     let mut w = w0.clone();
     let mut ws = Workspace::default();
-    ws.events.enabled = log;
+    let mut records = event_log::EventBuffer {
+        enabled: log,
+        ..Default::default()
+    };
     let path =
         std::env::temp_dir().join(format!("wetgran-bench-events-{}.wge", std::process::id()));
     let mut f = std::fs::File::create(&path).unwrap();
     f.write_all(&event_log::header_bytes()).unwrap();
-    let (mut write, mut records, mut bytes) = (Duration::ZERO, 0, 0);
+    let (mut write, mut count, mut bytes) = (Duration::ZERO, 0, 0);
     let t = Instant::now();
     for _ in 0..steps {
-        step(&mut w, p, &mut ws).unwrap();
+        records.clear();
+        step_recorded(&mut w, p, &mut ws, &mut records).unwrap();
         let tw = Instant::now();
-        if ws.events.count > 0 {
-            f.write_all(&ws.events.bytes).unwrap();
-            records += ws.events.count as u64;
-            bytes += ws.events.bytes.len() as u64;
+        if records.count > 0 {
+            f.write_all(&records.bytes).unwrap();
+            count += records.count as u64;
+            bytes += records.bytes.len() as u64;
         }
         write += tw.elapsed();
     }
@@ -64,7 +68,7 @@ fn pass(w0: &wetgran::world::World, p: &wetgran::params::Params, steps: u64, log
         total,
         events_stage: ws.timers.events,
         write,
-        records,
+        records: count,
         bytes,
         digest: hex(&world_digest(&w)),
     }

@@ -8,7 +8,8 @@ use common::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use wetgran::io::event_log::{self, Criterion};
+use wetgran::io::event_log;
+use wetgran::step::events::Criterion;
 
 /// θ = 10° keeps the i1 check (exact table, θ = 5° only) out of the way: no table build.
 fn wet_pour() -> String {
@@ -100,11 +101,12 @@ fn a_tampered_record_fails_replay() {
         .unwrap();
     let mut bytes = log.bytes.clone();
     let span = log.payloads[k].clone();
-    // The digest precedes the after films, structures and links.
     let r = &log.records[k];
-    let tail = 8 * r.grains.len() + 4 + 36 * r.after.len() + 4 + 16 * r.links.len();
-    let digest_at = span.end - tail - 32;
-    assert_eq!(bytes[digest_at..digest_at + 32], r.digest);
+    let digest_at = span.start
+        + bytes[span.clone()]
+            .windows(32)
+            .position(|w| w == r.digest)
+            .expect("the digest is in the record");
     bytes[digest_at] ^= 1;
     let sum = blake3::hash(&bytes[span.clone()]);
     bytes[span.end..span.end + 8].copy_from_slice(&sum.as_bytes()[..8]);
@@ -120,6 +122,28 @@ fn a_tampered_record_fails_replay() {
         .err()
         .expect("mismatch");
     assert!(e.to_string().contains("differs from the stored one"), "{e}");
+}
+
+/// A log written by the version-1 encoder (`tests/data/events_v1_wet_pour.wge`: this file's
+/// run, written before the records carried tagged fields) still reads, to exactly the records
+/// this build writes for the same run.
+#[test]
+fn a_version_one_log_still_reads() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/events_v1_wet_pour.wge");
+    let old = event_log::read(&path).unwrap();
+    assert_eq!(old.version, 1);
+    assert!(old.truncation.is_none());
+    let new = log();
+    assert_eq!(new.version, event_log::LOG_VERSION);
+    assert!(new.version > 1);
+    assert_eq!(old.records.len(), new.records.len());
+    assert!(old.records.iter().any(|r| r.criterion == Criterion::D3));
+    for (a, b) in old.records.iter().zip(&new.records) {
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        event_log::encode_into(&mut x, a);
+        event_log::encode_into(&mut y, b);
+        assert_eq!(x, y, "event {}", a.id);
+    }
 }
 
 #[test]
@@ -163,7 +187,7 @@ fn lineage_is_consistent_and_volumes_balance() {
                 r.id
             );
         }
-        let sum = |f: &[f64], s: &[event_log::Structure]| {
+        let sum = |f: &[f64], s: &[wetgran::step::events::Structure]| {
             f.iter().sum::<f64>() + s.iter().map(|x| x.volume).sum::<f64>()
         };
         let (b, a) = (sum(&r.film_before, &r.before), sum(&r.film_after, &r.after));

@@ -1,6 +1,7 @@
 //! `wetgran events RUN_DIR [--criterion C] [--grain G] [--structure S] [--steps A..B]`: lists
 //! the run's instability events, one CSV line each (lists inside a field are space-separated).
-use crate::io::event_log::{self, Criterion, EventLog, EventRecord};
+use crate::io::event_log::{self, EventLog};
+use crate::step::events::{Criterion, Event, Structure};
 use anyhow::{anyhow, Result};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -48,7 +49,7 @@ fn parse_steps(s: &str) -> Result<(u64, u64)> {
 }
 
 /// The records that pass the filters.
-pub fn select<'a>(log: &'a EventLog, args: &Args) -> Result<Vec<&'a EventRecord>> {
+pub fn select<'a>(log: &'a EventLog, args: &Args) -> Result<Vec<&'a Event>> {
     let criterion = match &args.criterion {
         Some(c) => Some(Criterion::parse(c).ok_or_else(|| {
             anyhow!("--criterion {c:?}: expected wetting, formation, d1, d2, d3, i1, i2, i3 or i4")
@@ -79,9 +80,9 @@ fn ids<T: std::fmt::Display>(x: impl Iterator<Item = T>) -> String {
 
 pub const HEADER: &str = "id,step,order,criterion,grains,structures_before,structures_after,volume_before,volume_after,digest";
 
-pub fn line(r: &EventRecord) -> String {
+pub fn line(r: &Event) -> String {
     // `+ 0.0`: an empty sum is -0.0.
-    let vol = |s: &[event_log::Structure]| s.iter().map(|x| x.volume).sum::<f64>() + 0.0;
+    let vol = |s: &[Structure]| s.iter().map(|x| x.volume).sum::<f64>() + 0.0;
     format!(
         "{},{},{},{},{},{},{},{},{},{}",
         r.id,

@@ -9,10 +9,11 @@
 //! `before.vtu` / `after.vtu` (the grains involved and their neighbours within 2 R, with
 //! the bridges among them) into `--out` (default `RUN_DIR/replay/event_ID`).
 use crate::io::archive::{self, Keyframe};
-use crate::io::event_log::{self, EventRecord};
+use crate::io::event_log;
 use crate::io::vtk::{DataValues, UnstructuredGrid, VTK_LINE, VTK_VERTEX};
 use crate::params::Params;
 use crate::scenario::Scenario;
+use crate::step::events::{Collect, Discard, Event};
 use crate::step::{step, step_until, Workspace};
 use crate::world::{split_key, World};
 use anyhow::{anyhow, bail, Result};
@@ -29,7 +30,7 @@ pub struct Args {
 
 /// A replayed event.
 pub struct Replay {
-    pub record: EventRecord,
+    pub record: Event,
     pub keyframe: Keyframe,
     /// Steps run from the keyframe to the event's step.
     pub steps: u64,
@@ -60,13 +61,18 @@ pub fn replay(run: &Path, id: u64) -> Result<Replay> {
     let params = params_of(&ck)?;
     let mut world = ck.world;
     let mut ws = Workspace::default();
-    ws.events.enabled = false;
     while world.clock.step < rec.step {
         step(&mut world, &params, &mut ws)?;
     }
     let mut before = world.clone();
     let mut ws_a = Workspace::default();
-    if !step_until(&mut before, &params, &mut ws_a, Some(rec.order))? {
+    if !step_until(
+        &mut before,
+        &params,
+        &mut ws_a,
+        Some(rec.order),
+        &mut Discard,
+    )? {
         bail!(
             "replay of step {} did not reach event order {} (event {id}): the run and this \
              binary differ",
@@ -76,17 +82,24 @@ pub fn replay(run: &Path, id: u64) -> Result<Replay> {
     }
     let mut after = world;
     let mut ws_b = Workspace::default();
-    step_until(&mut after, &params, &mut ws_b, Some(rec.order + 1))?;
-    let mut bytes = event_log::header_bytes().to_vec();
-    bytes.extend_from_slice(&ws_b.events.bytes);
-    let replayed = event_log::parse(bytes, "replayed step")?;
-    let m = replayed
-        .records
+    let mut replayed = Collect::default();
+    step_until(
+        &mut after,
+        &params,
+        &mut ws_b,
+        Some(rec.order + 1),
+        &mut replayed,
+    )?;
+    let r = replayed
+        .0
         .iter()
-        .position(|r| r.order == rec.order)
+        .find(|r| r.order == rec.order)
         .ok_or_else(|| anyhow!("replay produced no event of order {}", rec.order))?;
-    if replayed.payload(m) != log.payload(k) {
-        let r = &replayed.records[m];
+    // Compared in the log's canonical encoding: every bit, NaN pressures included.
+    let (mut want, mut got) = (Vec::new(), Vec::new());
+    event_log::encode_into(&mut want, &rec);
+    event_log::encode_into(&mut got, r);
+    if got != want {
         bail!(
             "replayed record of event {id} differs from the stored one (stored: id {} {} digest \
              {}; replayed: id {} {} digest {})",
@@ -122,7 +135,7 @@ pub fn neighbourhood(world: &World, grains: &[u32]) -> Vec<u32> {
         .collect()
 }
 
-fn local(world: &World, near: &[u32], rec: &EventRecord) -> serde_json::Value {
+fn local(world: &World, near: &[u32], rec: &Event) -> serde_json::Value {
     let liq = world.liquid.as_ref();
     let films: Vec<_> = near
         .iter()
@@ -152,7 +165,7 @@ fn local(world: &World, near: &[u32], rec: &EventRecord) -> serde_json::Value {
     serde_json::json!({"step": world.clock.step, "grains": films, "bridges": bridges})
 }
 
-fn vtu(world: &World, near: &[u32], rec: &EventRecord, path: &Path) -> Result<()> {
+fn vtu(world: &World, near: &[u32], rec: &Event, path: &Path) -> Result<()> {
     let p = &world.particles;
     let points = near
         .iter()

@@ -79,6 +79,8 @@ pub struct Runner {
     events: std::fs::File,
     keyframes: archive::Index,
     last_keyframe: Instant,
+    /// This step's records, encoded (the sink the step writes to).
+    records: event_log::EventBuffer,
     /// Wall time spent writing the event log (the encoding is in the events stage timer).
     log_time: Duration,
     events_written: u64,
@@ -212,6 +214,7 @@ impl Runner {
             events,
             keyframes,
             last_keyframe: Instant::now(),
+            records: event_log::EventBuffer::default(),
             log_time: Duration::ZERO,
             events_written: 0,
         })
@@ -246,7 +249,7 @@ impl Runner {
 
     /// Appends this step's event records to the log.
     fn write_events(&mut self) -> Result<(), RunError> {
-        let ev = &self.ws.events;
+        let ev = &self.records;
         if ev.count == 0 {
             return Ok(());
         }
@@ -336,7 +339,13 @@ impl Runner {
             {
                 break;
             }
-            if let Err(error) = step::step(&mut self.world, &self.params, &mut self.ws) {
+            self.records.clear();
+            if let Err(error) = step::step_recorded(
+                &mut self.world,
+                &self.params,
+                &mut self.ws,
+                &mut self.records,
+            ) {
                 let saved = self.save("last_good.wgc", None)?;
                 self.write_summary(t0, false, Some(&error.to_string()))?;
                 return Err(RunError::Step {

@@ -62,7 +62,7 @@ pub struct StepStats {
     pub solve: SolveReport,
     pub solid: SolidStats,
     /// Bridge events of this step (None when dry).
-    pub bridges: Option<events::bridges::BridgeStats>,
+    pub bridges: Option<events::BridgeStats>,
     /// Pore-network refresh of this step (None without a network).
     pub network: Option<crate::geometry::pore::RefreshReport>,
 }
@@ -71,9 +71,7 @@ pub struct StepStats {
 #[derive(Default, Debug)]
 pub struct Workspace {
     pub solid: solid::SolidWorkspace,
-    pub bridges: events::bridges::BridgeScratch,
-    /// This step's event records (the Runner appends them to the run's event log).
-    pub events: crate::io::event_log::EventBuffer,
+    pub events: events::EventScratch,
     pub stats: StepStats,
     /// The pore network's geometry, derived from the world's topology (stage 5).
     pub pores: liquid::geometry::PoreScratch,
@@ -140,22 +138,34 @@ fn accumulate(world: &mut World, params: &Params, stats: &StepStats) {
     a.steps += 1;
 }
 
-/// Advances the world by one time step. On error the world is left in a valid state before
+/// Advances the world by one time step, keeping no event records (ids still advance: the
+/// state is the same as with any sink). On error the world is left in a valid state before
 /// the step's solid stages (at most the phase settings of stage 0 applied).
 pub fn step(world: &mut World, params: &Params, ws: &mut Workspace) -> Result<(), StepError> {
-    step_until(world, params, ws, None).map(|_| ())
+    step_until(world, params, ws, None, &mut events::Discard).map(|_| ())
+}
+
+/// [`step`] with this step's events handed to `sink` (the run's event log, a collector).
+pub fn step_recorded(
+    world: &mut World,
+    params: &Params,
+    ws: &mut Workspace,
+    sink: &mut dyn events::EventSink,
+) -> Result<(), StepError> {
+    step_until(world, params, ws, None, sink).map(|_| ())
 }
 
 /// The step, optionally stopped inside stage 7 just before the event of order `stop` (replay:
-/// the same code path as every step, not a copy). Returns true when it stopped there; the
-/// world is then the state just before that event, with the clock not advanced.
+/// the same code path as every step, not a copy), its events handed to `sink`. Returns true
+/// when it stopped there; the world is then the state just before that event, with the clock
+/// not advanced.
 pub fn step_until(
     world: &mut World,
     params: &Params,
     ws: &mut Workspace,
     stop: Option<u32>,
+    sink: &mut dyn events::EventSink,
 ) -> Result<bool, StepError> {
-    ws.events.clear();
     let sp = &params.solver;
     if phase::finished(world, params) {
         return Err(StepError::Finished {
@@ -215,18 +225,11 @@ pub fn step_until(
 
     let t = Instant::now();
     let how = events::Resolve { wetted, stop };
-    ws.stats.bridges = events::resolve(
-        world,
-        params,
-        &ws.solid.keys,
-        &mut ws.bridges,
-        &mut ws.events,
-        how,
-    )
-    .map_err(|e| StepError::Liquid {
-        step: world.clock.step,
-        message: e.to_string(),
-    })?;
+    ws.stats.bridges = events::resolve(world, params, &ws.solid.keys, &mut ws.events, sink, how)
+        .map_err(|e| StepError::Liquid {
+            step: world.clock.step,
+            message: e.to_string(),
+        })?;
     ws.timers.events += t.elapsed();
     if let Some(b) = ws.stats.bridges {
         if b.stopped {

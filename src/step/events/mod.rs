@@ -1,27 +1,270 @@
 //! Stage 7: instability events. So far the pendular ones: the liquid put in (wetting), bridge
-//! rupture d3 (with redistribution) and formation at contact. Every event writes a record into
-//! the step's event buffer (`io::event_log`). A dry world does nothing here.
+//! rupture d3 ([`d3`], with redistribution) and formation at contact ([`formation`]). A dry
+//! world does nothing here.
+//!
+//! One [`Resolver`] owns what every criterion shares: event ids, the order within the step,
+//! the replay stop, the digest and the sink the records go to. Each criterion is one module
+//! implementing [`Rule`] — find the step's candidates, re-validate each in the state the
+//! earlier events left, apply it and describe it — so adding a criterion is adding a file and
+//! a line in [`resolve`].
+//!
+//! Events are applied one at a time, each reading the state the previous one left (a bridge
+//! that gained liquid from a neighbour's rupture is tested with its new volume), so "the state
+//! just before event k of a step" exists and replay can stop there.
 
-pub mod bridges;
-pub mod record;
+mod d3;
+mod event;
+mod formation;
+mod record;
 
-use crate::io::event_log::EventBuffer;
-use crate::params::Params;
-use crate::world::World;
+pub use event::{hash_f64, Collect, Criterion, Discard, Event, EventSink, Structure};
+pub use record::Adjacency;
 
-pub use bridges::Resolve;
+use crate::params::LiquidParams;
+use crate::step::liquid::laws::bridge_table::BridgeLaw;
+use crate::step::liquid::laws::BridgeError;
+use crate::world::{Bridge, Liquid, World};
 
-/// Returns the bridge statistics of this step (None when dry).
+/// What the bridge events did in one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BridgeStats {
+    pub bridges: u32,
+    pub formed: u32,
+    pub ruptured: u32,
+    /// (Σ film + Σ bridges − total) / total after the step.
+    pub volume_error: f64,
+    /// The stage stopped before the event it was asked to stop at (replay).
+    pub stopped: bool,
+}
+
+/// How one call of the stage is asked to run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Resolve {
+    /// The liquid was put in at this step's start: its wetting record comes first.
+    pub wetted: bool,
+    /// Stop before applying the event of this order (replay); None = resolve everything.
+    pub stop: Option<u32>,
+}
+
+/// Scratch of the event stage; never saved.
+#[derive(Default, Debug)]
+pub struct EventScratch {
+    adj: Adjacency,
+    /// Bridges formed this step (appended to the liquid's list when the stage ends, so that
+    /// indices stay valid while it runs).
+    new: Vec<Bridge>,
+    d3: d3::Scratch,
+    formation: formation::Scratch,
+    /// The record being built (reused).
+    event: Event,
+}
+
+/// What every rule reads: the world (positions, contacts of this step) and the liquid
+/// parameters resolved once for the stage.
+pub struct Context<'a> {
+    pub world: &'a World,
+    pub liquid: &'a LiquidParams,
+    pub law: BridgeLaw,
+    /// This step's contact candidates (sorted keys).
+    pub candidates: &'a [u64],
+}
+
+/// The liquid state a rule changes, with its scratch.
+pub struct State<'a> {
+    pub liq: &'a mut Liquid,
+    pub adj: &'a mut Adjacency,
+    pub new: &'a mut Vec<Bridge>,
+    pub stats: &'a mut BridgeStats,
+}
+
+/// One criterion. `candidates` lists the step's candidates in the order they are applied;
+/// `validate` decides, in the state the earlier events left, whether one fires (and what
+/// applying it needs); `apply` changes the state and, when `record` is given, fills the
+/// event's elements, `before` (then seals the digest over what it read) and `after`.
+pub trait Rule {
+    type Candidate: Copy;
+    type Plan;
+    const CRITERION: Criterion;
+    fn candidates(&mut self, cx: &Context, st: &State);
+    fn candidate(&self, k: usize) -> Option<Self::Candidate>;
+    fn validate(
+        &mut self,
+        cx: &Context,
+        st: &State,
+        c: Self::Candidate,
+    ) -> Result<Option<Self::Plan>, BridgeError>;
+    fn apply(
+        &mut self,
+        cx: &Context,
+        st: &mut State,
+        c: Self::Candidate,
+        plan: Self::Plan,
+        record: Option<&mut Event>,
+    );
+}
+
+/// Ids, order within the step, the replay stop, and the sink.
+pub struct Resolver<'a> {
+    sink: &'a mut dyn EventSink,
+    recording: bool,
+    stop: Option<u32>,
+    step: u64,
+    order: u32,
+    stopped: bool,
+}
+
+impl<'a> Resolver<'a> {
+    pub fn new(sink: &'a mut dyn EventSink, step: u64, stop: Option<u32>) -> Resolver<'a> {
+        let recording = sink.wants_records();
+        Resolver {
+            sink,
+            recording,
+            stop,
+            step,
+            order: 0,
+            stopped: false,
+        }
+    }
+
+    /// Whether the next event may be applied: false (and the stage stops) when replay asked
+    /// to stop just before it.
+    fn proceed(&mut self) -> bool {
+        self.stopped = self.stop == Some(self.order);
+        !self.stopped
+    }
+
+    /// The record of the next event, reset, when records are wanted.
+    fn open<'e>(
+        &self,
+        event: &'e mut Event,
+        liq: &Liquid,
+        criterion: Criterion,
+    ) -> Option<&'e mut Event> {
+        self.recording.then(|| {
+            event.reset(liq.next_event, self.step, self.order, criterion);
+            event
+        })
+    }
+
+    /// The event is applied: its record (if any) goes to the sink, its id is used.
+    fn close(&mut self, event: &Event, liq: &mut Liquid) {
+        if self.recording {
+            self.sink.record(event);
+        }
+        liq.next_event += 1;
+        self.order += 1;
+    }
+
+    /// Runs one rule over its candidates. Returns false when the stage stopped.
+    fn run<R: Rule>(
+        &mut self,
+        rule: &mut R,
+        cx: &Context,
+        st: &mut State,
+        event: &mut Event,
+    ) -> Result<bool, BridgeError> {
+        rule.candidates(cx, st);
+        let mut k = 0;
+        while let Some(c) = rule.candidate(k) {
+            k += 1;
+            let Some(plan) = rule.validate(cx, st, c)? else {
+                continue;
+            };
+            if !self.proceed() {
+                return Ok(false);
+            }
+            let record = self.open(event, st.liq, R::CRITERION);
+            rule.apply(cx, st, c, plan, record);
+            self.close(event, st.liq);
+        }
+        Ok(true)
+    }
+}
+
+/// Stage 7: the wetting record (when the liquid was put in at this step's start), ruptures
+/// (d3), then formation at this step's contacts (`candidates`, sorted keys), records to
+/// `sink`. Returns the bridge statistics (None when dry). With `how.stop` = Some(k) it returns
+/// `stopped` set, in the state just before event k of the step (the bridge list is valid; the
+/// step is then incomplete).
 pub fn resolve(
     world: &mut World,
-    params: &Params,
+    params: &crate::params::Params,
     candidates: &[u64],
-    scratch: &mut bridges::BridgeScratch,
-    log: &mut EventBuffer,
+    scratch: &mut EventScratch,
+    sink: &mut dyn EventSink,
     how: Resolve,
-) -> Result<Option<bridges::BridgeStats>, crate::step::liquid::laws::BridgeError> {
-    let (Some(l), Some(_)) = (params.liquid.as_ref(), world.liquid.as_ref()) else {
+) -> Result<Option<BridgeStats>, BridgeError> {
+    let Some(l) = params.liquid.as_ref() else {
         return Ok(None);
     };
-    bridges::resolve(world, l, candidates, scratch, log, how).map(Some)
+    let Some(mut liq) = world.liquid.take() else {
+        return Ok(None);
+    };
+    let mut stats = BridgeStats::default();
+    let r = stages(
+        world, l, candidates, scratch, sink, how, &mut liq, &mut stats,
+    );
+    scratch.adj.compact(&mut liq.bridges);
+    if !scratch.new.is_empty() {
+        liq.bridges.append(&mut scratch.new);
+        liq.bridges.sort_unstable_by_key(|b| b.key);
+    }
+    stats.bridges = liq.bridges.len() as u32;
+    stats.volume_error = if liq.total > 0.0 {
+        (liq.volume() - liq.total) / liq.total
+    } else {
+        0.0
+    };
+    // Back in the world before any error leaves: a failed step keeps a valid liquid.
+    world.liquid = Some(liq);
+    r.map(|stopped| {
+        stats.stopped = stopped;
+        Some(stats)
+    })
+}
+
+/// The events, applied to `liq` (taken out of `world`); bridges that ruptured are only marked
+/// dead and new ones wait in `s.new`, so indices stay valid until [`resolve`] compacts.
+/// Returns whether it stopped (replay).
+#[allow(clippy::too_many_arguments)]
+fn stages(
+    world: &World,
+    l: &LiquidParams,
+    candidates: &[u64],
+    s: &mut EventScratch,
+    sink: &mut dyn EventSink,
+    how: Resolve,
+    liq: &mut Liquid,
+    stats: &mut BridgeStats,
+) -> Result<bool, BridgeError> {
+    let cx = Context {
+        world,
+        liquid: l,
+        law: crate::step::liquid::law_for(l.law),
+        candidates,
+    };
+    let mut res = Resolver::new(sink, world.clock.step, how.stop);
+    s.adj.build(&liq.bridges, world.particles.len());
+    let mut st = State {
+        liq,
+        adj: &mut s.adj,
+        new: &mut s.new,
+        stats,
+    };
+    if how.wetted {
+        if !res.proceed() {
+            return Ok(true);
+        }
+        if let Some(e) = res.open(&mut s.event, st.liq, Criterion::Wetting) {
+            record::wetting(&cx, st.liq, e);
+        }
+        res.close(&s.event, st.liq);
+    }
+    if !res.run(&mut s.d3, &cx, &mut st, &mut s.event)? {
+        return Ok(true);
+    }
+    if !res.run(&mut s.formation, &cx, &mut st, &mut s.event)? {
+        return Ok(true);
+    }
+    Ok(false)
 }

@@ -1,5 +1,5 @@
-//! Writing the event records of the bridge events (format: `io::event_log`), and the
-//! per-grain bridge adjacency the events walk.
+//! Describing the bridge events in their records, and the per-grain bridge adjacency the
+//! events walk.
 //!
 //! A bridge event names its two grains and their pair (edge). Its `before`/`after` sections
 //! hold the grains' films and the structures it changes: the rupturing bridge and the bridges
@@ -7,9 +7,9 @@
 //! Pressure is the Young–Laplace ΔP from the exact table when the run uses it (a cheap
 //! interpolation); Willett's closed form gives a force only, so its pressure is NaN.
 
-use crate::io::event_log::{hash_f64, Criterion, EventBuffer, Structure};
+use super::{hash_f64, Context, Event, State, Structure};
 use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeLaw, BridgeTable, DEFAULT_THETA};
-use crate::world::{split_key, Bridge, Liquid, World};
+use crate::world::{split_key, Bridge, Liquid};
 
 /// Bridges on each grain (CSR over the bridge list at the stage start) and which are alive.
 #[derive(Default, Debug)]
@@ -83,171 +83,124 @@ impl Adjacency {
     }
 }
 
-/// What every record of one stage call shares.
-pub struct Event<'a> {
-    pub world: &'a World,
-    pub law: BridgeLaw,
-    pub theta: f64,
-    pub gamma: f64,
-    pub step: u64,
+/// A bridge as a structure of the record.
+fn structure(cx: &Context, b: &Bridge) -> Structure {
+    Structure {
+        id: b.id,
+        volume: b.volume,
+        pressure: pressure(cx, b),
+        bridges: 1,
+        menisci: 0,
+        filled_pores: 0,
+    }
 }
 
-impl Event<'_> {
-    fn structure(&self, b: &Bridge) -> Structure {
-        Structure {
-            id: b.id,
-            volume: b.volume,
-            pressure: self.pressure(b),
-            bridges: 1,
-            menisci: 0,
-            filled_pores: 0,
-        }
+/// ΔP = P_liquid − P_gas of the exact bridge (γ/R units scaled back), NaN where the law or the
+/// table gives none.
+fn pressure(cx: &Context, b: &Bridge) -> f64 {
+    if cx.law != BridgeLaw::ExactTable {
+        return f64::NAN;
     }
-
-    /// ΔP = P_liquid − P_gas of the exact bridge (γ/R units scaled back), NaN where the law
-    /// or the table gives none.
-    fn pressure(&self, b: &Bridge) -> f64 {
-        if self.law != BridgeLaw::ExactTable {
-            return f64::NAN;
+    let (i, j) = split_key(b.key);
+    let p = &cx.world.particles;
+    let (ri, rj) = (p.radius[i as usize], p.radius[j as usize]);
+    let r1 = ri.max(rj);
+    let s = crate::step::liquid::gap(cx.world, i as usize, j as usize).max(0.0) / r1;
+    let v = b.volume / (r1 * r1 * r1);
+    match BridgeTable::default_table()
+        .and_then(|t| t.lookup(s, v, ri.min(rj) / r1, BeyondFold::HoldFoldValues))
+    {
+        Ok(Some(tb)) if (cx.liquid.contact_angle - DEFAULT_THETA).abs() < 1e-12 => {
+            tb.pressure * cx.liquid.surface_tension / r1
         }
-        let (i, j) = split_key(b.key);
-        let p = &self.world.particles;
-        let (ri, rj) = (p.radius[i as usize], p.radius[j as usize]);
-        let r1 = ri.max(rj);
-        let s = crate::step::liquid::gap(self.world, i as usize, j as usize).max(0.0) / r1;
-        let v = b.volume / (r1 * r1 * r1);
-        match BridgeTable::default_table()
-            .and_then(|t| t.lookup(s, v, ri.min(rj) / r1, BeyondFold::HoldFoldValues))
-        {
-            Ok(Some(tb)) if (self.theta - DEFAULT_THETA).abs() < 1e-12 => {
-                tb.pressure * self.gamma / r1
-            }
-            _ => f64::NAN,
-        }
+        _ => f64::NAN,
     }
+}
 
-    fn reads(&self, grains: &[usize], extra: &[f64]) -> blake3::Hasher {
-        let mut h = blake3::Hasher::new();
-        let p = &self.world.particles;
-        for &g in grains {
-            let x = &p.pos[g];
-            hash_f64(&mut h, &[x.x, x.y, x.z, p.radius[g]]);
-        }
-        hash_f64(&mut h, extra);
-        h
+/// Hashes the positions and radii of `grains`, then `extra` (what a bridge event read).
+fn reads(cx: &Context, grains: &[usize], extra: &[f64]) -> blake3::Hasher {
+    let mut h = blake3::Hasher::new();
+    let p = &cx.world.particles;
+    for &g in grains {
+        let x = &p.pos[g];
+        hash_f64(&mut h, &[x.x, x.y, x.z, p.radius[g]]);
     }
+    hash_f64(&mut h, extra);
+    h
+}
 
-    /// Head, elements, `before` and digest of a bridge event on pair (i, j): the `subject`
-    /// bridge (index, when it exists) and, with `neighbours`, the other alive bridges of both
-    /// grains.
-    #[allow(clippy::too_many_arguments)]
-    pub fn before(
-        &self,
-        log: &mut EventBuffer,
-        liq: &Liquid,
-        adj: &Adjacency,
-        (c, order, i, j, key): (Criterion, u32, usize, usize, u64),
-        subject: Option<usize>,
-        neighbours: bool,
-        reads: &[f64],
-    ) {
-        log.begin(liq.next_event, self.step, order, c);
-        log.u32(2);
-        log.u32(i as u32);
-        log.u32(j as u32);
-        log.u32(1);
-        log.u64(key);
-        log.u32(0);
-        log.u32(0);
-        log.mark_before();
-        log.f64(liq.film[i]);
-        log.f64(liq.film[j]);
-        let others = || {
-            adj.alive_bridges(i)
-                .chain(adj.alive_bridges(j))
-                .filter(move |&m| Some(m) != subject && neighbours)
-        };
-        log.u32(subject.is_some() as u32 + others().count() as u32);
-        for m in subject.into_iter().chain(others()) {
-            log.structure(&self.structure(&liq.bridges[m]));
-        }
-        log.digest(self.reads(&[i, j], reads));
+/// Elements, `before` and digest of a bridge event on pair (i, j) = `key`: the `subject`
+/// bridge (index, when it exists) and, with `neighbours`, the other alive bridges of both
+/// grains; `extra` are the values the criterion read besides the grains (gap, S_c, …).
+pub fn bridge_before(
+    e: &mut Event,
+    cx: &Context,
+    st: &State,
+    (i, j, key): (usize, usize, u64),
+    subject: Option<usize>,
+    neighbours: bool,
+    extra: &[f64],
+) {
+    let (liq, adj) = (&*st.liq, &*st.adj);
+    e.grains.extend([i as u32, j as u32]);
+    e.edges.push(key);
+    e.film_before.extend([liq.film[i], liq.film[j]]);
+    let others = adj
+        .alive_bridges(i)
+        .chain(adj.alive_bridges(j))
+        .filter(|&m| Some(m) != subject && neighbours);
+    for m in subject.into_iter().chain(others) {
+        e.before.push(structure(cx, &liq.bridges[m]));
     }
+    e.seal_digest(reads(cx, &[i, j], extra));
+}
 
-    /// `after` and links of the event opened by [`Event::before`]; closes the frame.
-    #[allow(clippy::too_many_arguments)]
-    pub fn after(
-        &self,
-        log: &mut EventBuffer,
-        liq: &Liquid,
-        adj: &Adjacency,
-        (i, j): (usize, usize),
-        created: Option<&Bridge>,
-        neighbours: bool,
-        link: (u64, u64),
-    ) {
-        log.f64(liq.film[i]);
-        log.f64(liq.film[j]);
-        let others = || {
-            adj.alive_bridges(i)
-                .chain(adj.alive_bridges(j))
-                .filter(move |_| neighbours)
-        };
-        log.u32(created.is_some() as u32 + others().count() as u32);
-        if let Some(b) = created {
-            log.structure(&self.structure(b));
-        }
-        for m in others() {
-            log.structure(&self.structure(&liq.bridges[m]));
-        }
-        log.u32(1);
-        log.u64(link.0);
-        log.u64(link.1);
-        log.end();
+/// `after` and links of a bridge event opened by [`bridge_before`]: the `created` bridge and,
+/// with `neighbours`, the alive bridges of both grains; one (parent, child) link.
+pub fn bridge_after(
+    e: &mut Event,
+    cx: &Context,
+    st: &State,
+    (i, j): (usize, usize),
+    created: Option<&Bridge>,
+    neighbours: bool,
+    link: (u64, u64),
+) {
+    let (liq, adj) = (&*st.liq, &*st.adj);
+    e.film_after.extend([liq.film[i], liq.film[j]]);
+    if let Some(b) = created {
+        e.after.push(structure(cx, b));
     }
+    let others = adj
+        .alive_bridges(i)
+        .chain(adj.alive_bridges(j))
+        .filter(|_| neighbours);
+    for m in others {
+        e.after.push(structure(cx, &liq.bridges[m]));
+    }
+    e.links.push(link);
+}
 
-    /// The liquid put in: every grain's film and every bridge appear (a source event; the
-    /// digest covers the grains and the pairs the wetting read).
-    pub fn wetting(&self, log: &mut EventBuffer, liq: &Liquid, order: u32) {
-        let n = liq.film.len();
-        log.begin(liq.next_event, self.step, order, Criterion::Wetting);
-        log.u32(n as u32);
-        for g in 0..n as u32 {
-            log.u32(g);
-        }
-        log.u32(liq.bridges.len() as u32);
-        for b in &liq.bridges {
-            log.u64(b.key);
-        }
-        log.u32(0);
-        log.u32(0);
-        log.mark_before();
-        for _ in 0..n {
-            log.f64(0.0);
-        }
-        log.u32(0);
-        let mut h = blake3::Hasher::new();
-        let p = &self.world.particles;
-        for g in 0..n {
-            let x = &p.pos[g];
-            hash_f64(&mut h, &[x.x, x.y, x.z, p.radius[g]]);
-        }
-        for b in &liq.bridges {
-            h.update(&b.key.to_le_bytes());
-        }
-        log.digest(h);
-        for &f in &liq.film {
-            log.f64(f);
-        }
-        log.u32(liq.bridges.len() as u32);
-        for b in &liq.bridges {
-            log.structure(&self.structure(b));
-        }
-        log.u32(liq.bridges.len() as u32);
-        for b in &liq.bridges {
-            log.u64(0);
-            log.u64(b.id);
-        }
-        log.end();
+/// The liquid put in: every grain's film and every bridge appear (a source event; the digest
+/// covers the grains and the pairs the wetting read).
+pub fn wetting(cx: &Context, liq: &Liquid, e: &mut Event) {
+    let n = liq.film.len();
+    e.grains.extend(0..n as u32);
+    e.edges.extend(liq.bridges.iter().map(|b| b.key));
+    e.film_before.resize(n, 0.0);
+    let mut h = blake3::Hasher::new();
+    let p = &cx.world.particles;
+    for g in 0..n {
+        let x = &p.pos[g];
+        hash_f64(&mut h, &[x.x, x.y, x.z, p.radius[g]]);
+    }
+    for b in &liq.bridges {
+        h.update(&b.key.to_le_bytes());
+    }
+    e.seal_digest(h);
+    e.film_after.extend_from_slice(&liq.film);
+    for b in &liq.bridges {
+        e.after.push(structure(cx, b));
+        e.links.push((0, b.id));
     }
 }
