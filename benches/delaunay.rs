@@ -18,9 +18,9 @@
 //!   the lattice case's.
 //! - **Liquid region** (`time_region`): one step's network work in a wet run between walls,
 //!   `update_eligibility` for six walls one radius beyond the extreme centres, then
-//!   `refresh_region`, at ε_A = 1 % on the network of ε_A = 0; with the walls unchanged, with
+//!   `refresh(.., RefreshScope::Region)`, at ε_A = 1 % on the network of ε_A = 0; with the walls unchanged, with
 //!   a few grains changing eligibility, and against the full refresh, interleaved.
-//! - **Jittered FCC** (figures of sessions 5–7, kept for comparison): equal spheres (R = 1) on
+//! - **Jittered FCC** (the first cases, kept for comparison): equal spheres (R = 1) on
 //!   an FCC lattice dilated to φ = 0.55, each centre jittered uniformly by up to the clearance
 //!   (seeded ChaCha8); refresh at positions moved by ±1e-3.
 //! - **Unequal radii** (`cd_refresh_unequal`): the CD refresh with each radius drawn from
@@ -52,7 +52,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
 use wetgran::geometry::delaunay::Triangulation;
-use wetgran::geometry::pore::{PoreNetwork, RefreshIsa, WallExclusion, WallPlane};
+use wetgran::geometry::pore::{PoreNetwork, RefreshScope, WallExclusion, WallPlane};
 
 fn unif(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
@@ -222,7 +222,10 @@ fn region_step(c: &mut RefreshCase, p: &[[f64; 3]], walls: &[WallPlane]) -> usiz
     c.net
         .update_eligibility(p, walls, WallExclusion::for_radius(1.0))
         .expect("valid planes");
-    let r = c.net.refresh_region(p, &c.radius).expect("valid input");
+    let r = c
+        .net
+        .refresh(p, &c.radius, RefreshScope::Region)
+        .expect("valid input");
     std::hint::black_box(r).inverted_cells as usize
 }
 
@@ -233,7 +236,10 @@ fn single(case: &str) {
         println!("{case}: {} cells", t.num_cells());
     };
     let refresh = |mut c: RefreshCase| {
-        let report = c.net.refresh(&c.moved, &c.radius).expect("valid input");
+        let report = c
+            .net
+            .refresh(&c.moved, &c.radius, RefreshScope::All)
+            .expect("valid input");
         println!("{case}: {report:?}");
     };
     match case {
@@ -262,7 +268,7 @@ fn single(case: &str) {
             };
             for k in 0..2000 {
                 let p = if k % 2 == 0 { &c.moved } else { &c.built };
-                std::hint::black_box(c.net.refresh(p, &c.radius).unwrap());
+                std::hint::black_box(c.net.refresh(p, &c.radius, RefreshScope::All).unwrap());
             }
         }
         "lattice-build5k" => build(lattice(5_000, 0.55, 42, true)),
@@ -310,32 +316,36 @@ fn time_builds(what: &str, pts: &[[f64; 3]], reps: usize) {
     );
 }
 
-/// Refreshes at the moved and at the built positions, each with every instruction-set build
-/// this CPU runs (baseline, AVX2, AVX-512; `refresh` takes the widest), whose results are the
-/// same bits; interleaved so machine noise hits them all alike.
+/// Refreshes at the moved and at the built positions, each by `refresh` (the widest
+/// instruction-set build this CPU runs) and by the scalar reference (the baseline build),
+/// whose results are the same bits; interleaved so machine noise hits them all alike.
 fn time_refreshes(what: &str, c: &mut RefreshCase, reps: usize) {
-    let isas = RefreshIsa::all_available();
-    let ni = isas.len();
+    let builds = [PoreNetwork::refresh_build(), "baseline"];
+    let ni = builds.len();
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); 2 * ni];
     let mut reports = [None; 2];
     for r in 0..2 * ni * reps {
         let (at, k) = ((r / ni) % 2, r % ni);
         let p = if at == 0 { &c.moved } else { &c.built };
         let t0 = Instant::now();
-        let report = c.net.refresh_isa(p, &c.radius, isas[k]);
+        let report = if k == 0 {
+            c.net.refresh(p, &c.radius, RefreshScope::All)
+        } else {
+            c.net.refresh_reference(p, &c.radius, RefreshScope::All)
+        };
         times[at * ni + k].push(t0.elapsed().as_secs_f64());
         reports[at] = Some(std::hint::black_box(report).expect("valid input"));
     }
     let t = c.net.topology();
     let (nc, nf, ne) = (t.num_cells(), t.num_faces(), t.num_edges());
     for (slot, times) in times.into_iter().enumerate() {
-        let (at, isa) = (slot / ni, isas[slot % ni]);
+        let (at, isa) = (slot / ni, builds[slot % ni]);
         let (lo, med, hi) = stats(times);
         let pos = if at == 0 { "moved" } else { "as built" };
-        let widest = if isa == RefreshIsa::detect() {
+        let widest = if slot % ni == 0 {
             ", what refresh takes here"
         } else {
-            ""
+            ", the reference"
         };
         println!(
             "pore refresh    n={:>6} {what:<20} {pos:<9} {nc:>6} cells {nf:>6} faces {ne:>6} edges  min {:.3} ms  median {:.3} ms  max {:.3} ms  ({isa} build{widest})",
@@ -383,7 +393,11 @@ fn time_region(c: &mut RefreshCase, reps: usize) {
                 region_step(c, &moved, w);
             }
             None => {
-                std::hint::black_box(c.net.refresh(&moved, &c.radius).expect("valid input"));
+                std::hint::black_box(
+                    c.net
+                        .refresh(&moved, &c.radius, RefreshScope::All)
+                        .expect("valid input"),
+                );
             }
         }
         times[k].push(t0.elapsed().as_secs_f64());
@@ -419,7 +433,7 @@ fn time_region(c: &mut RefreshCase, reps: usize) {
     }
     println!(
         "                {} build; region {size:?}, eligible cells {n_el}",
-        RefreshIsa::detect()
+        PoreNetwork::refresh_build()
     );
     println!("                region report: {rep:?}; eligible defects {d:?}");
 }

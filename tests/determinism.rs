@@ -183,7 +183,12 @@ fn liquid_stage_refreshes_the_region_for_the_walls() {
         let mut full = net.clone();
         full.update_eligibility(&w.particles.pos, &planes, WallExclusion::for_radius(r_max))
             .unwrap();
-        full.refresh(&w.particles.pos, &w.particles.radius).unwrap();
+        full.refresh(
+            &w.particles.pos,
+            &w.particles.radius,
+            wetgran::geometry::pore::RefreshScope::All,
+        )
+        .unwrap();
         assert_eq!(full.vertex_eligible(), net.vertex_eligible(), "step {k}");
         let ce = &net.cells().eligible;
         let n_el = ce.iter().filter(|&&e| e).count();

@@ -8,7 +8,6 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use wetgran::cli::network::{run, Args};
-use wetgran::geometry::pore::RefreshIsa;
 
 fn tmp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
@@ -206,7 +205,10 @@ fn lattice_end_to_end_with_independent_readback() {
     assert!((js["unclamped_pore_volume"].as_f64().unwrap() - (hull - grains)).abs() < 1e-10);
     assert_eq!(js["flagged_cells"]["degenerate"], 0);
     assert!(js["timing_s"]["triangulate"].as_f64().unwrap() >= 0.0);
-    assert_eq!(js["geometry_build"], RefreshIsa::detect().name());
+    assert!(
+        js.get("geometry_build").is_none(),
+        "the kernel's instruction-set build is not an output"
+    );
 
     // network.vtu read back independently; its pore volumes equal cells.csv exactly.
     let v = read_vtu(&out.join("network.vtu"));

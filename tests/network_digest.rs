@@ -9,7 +9,7 @@ use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wetgran::geometry::delaunay::Triangulation;
 use wetgran::geometry::pore::{
-    PoreError, PoreNetwork, RefreshIsa, WallExclusion, WallPlane, FACE_NON_DELAUNAY,
+    PoreNetwork, RefreshScope, WallExclusion, WallPlane, FACE_NON_DELAUNAY,
 };
 
 /// FNV-1a over 64-bit words: simple, stable across platforms and Rust versions.
@@ -112,7 +112,7 @@ fn net_digest(net: &PoreNetwork, h: &mut Fnv) {
     h.f64s(f.area.iter().copied());
     h.f64s(f.void_area.iter().copied());
     h.f64s(f.throat_radius.iter().copied());
-    // FACE_NON_DELAUNAY (session 8) is masked so the reference digests still guard every
+    // FACE_NON_DELAUNAY (added in b815060) is masked so the reference digests still guard every
     // other bit; the flag itself is checked against the report's count.
     h.u32s(f.flags.iter().map(|&x| u32::from(x & !FACE_NON_DELAUNAY)));
     let flagged = f
@@ -151,7 +151,8 @@ fn digest(pts: &[[f64; 3]], radius: &[f64], step: f64) -> u64 {
             [p[0] + d(), p[1] + d(), p[2] + d()]
         })
         .collect();
-    net.refresh(&moved, radius).expect("refresh");
+    net.refresh(&moved, radius, RefreshScope::All)
+        .expect("refresh");
     net_digest(&net, &mut h);
     h.0
 }
@@ -192,14 +193,11 @@ fn lattice_digest_is_unchanged() {
     assert_eq!(d, LATTICE);
 }
 
-/// Every instruction-set build of the refresh this CPU runs (baseline, AVX2, AVX-512; `refresh`
-/// takes the widest) gives the baseline build's bits, for equal and for unequal radii.
+/// The refresh this CPU runs (its widest instruction-set build) gives the scalar reference's
+/// bits, for equal and for unequal radii (`geometry::pore`'s unit test compares every build
+/// the CPU has).
 #[test]
-fn simd_and_baseline_refresh_agree_bitwise() {
-    let isas = RefreshIsa::all_available();
-    if isas.len() < RefreshIsa::ALL.len() {
-        eprintln!("this CPU runs only the builds {isas:?}");
-    }
+fn dispatched_and_reference_refresh_agree_bitwise() {
     for (n, seed, poly) in [(5_000, 42, false), (3_000, 43, true)] {
         let pts = packing(n, seed);
         let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -224,7 +222,7 @@ fn simd_and_baseline_refresh_agree_bitwise() {
             .collect();
         let mut base = built.clone();
         let rb = base
-            .refresh_isa(&moved, &radius, RefreshIsa::Baseline)
+            .refresh_reference(&moved, &radius, RefreshScope::All)
             .expect("refresh");
         assert!(
             rb.non_delaunay_faces > 0 && rb.poke_through_cells > 0,
@@ -232,39 +230,20 @@ fn simd_and_baseline_refresh_agree_bitwise() {
         );
         let mut hb = Fnv::new();
         net_digest(&base, &mut hb);
-        for &isa in &isas {
-            let mut a = built.clone();
-            let ra = a.refresh_isa(&moved, &radius, isa).expect("refresh");
-            assert_eq!(ra, rb, "{isa}");
-            let mut ha = Fnv::new();
-            net_digest(&a, &mut ha);
-            assert_eq!(ha.0, hb.0, "{isa}: n = {n}, polydisperse = {poly}");
-        }
-        // `refresh` takes the widest build.
         let mut w = built.clone();
-        w.refresh(&moved, &radius).expect("refresh");
+        let rw = w
+            .refresh(&moved, &radius, RefreshScope::All)
+            .expect("refresh");
+        assert_eq!(rw, rb);
         let mut hw = Fnv::new();
         net_digest(&w, &mut hw);
-        assert_eq!(hw.0, hb.0);
+        assert_eq!(
+            hw.0,
+            hb.0,
+            "{} build: n = {n}, polydisperse = {poly}",
+            PoreNetwork::refresh_build()
+        );
     }
-}
-
-/// Asking for a build the CPU lacks is an error, not a silent fallback.
-#[test]
-fn unavailable_isa_is_an_error() {
-    let pts = packing(200, 5);
-    let radius = vec![1.0; pts.len()];
-    let tri = Triangulation::build(&pts).expect("triangulates");
-    let mut net = PoreNetwork::new(tri, &pts, &radius).expect("valid radii");
-    for isa in RefreshIsa::ALL {
-        let r = net.refresh_isa(&pts, &radius, isa);
-        if isa.available() {
-            assert!(r.is_ok(), "{isa}: {r:?}");
-        } else {
-            assert_eq!(r, Err(PoreError::IsaUnavailable(isa)));
-        }
-    }
-    assert!(RefreshIsa::Baseline.available());
 }
 
 /// A real packing (tests/data: 5 000 grains of a Contact Dynamics compaction in six walls, and
@@ -290,30 +269,33 @@ fn cd_packing_digest_is_unchanged() {
     topo_digest(&tri, &mut h);
     let mut net = PoreNetwork::new(tri, &e0, &radius).expect("valid radii");
     net_digest(&net, &mut h);
-    let isas = RefreshIsa::all_available();
-    let mut other: Vec<PoreNetwork> = isas.iter().map(|_| net.clone()).collect();
+    let mut other = net.clone();
+    let build = PoreNetwork::refresh_build();
     for p in [&e1, &e0] {
         let r = net
-            .refresh_isa(p, &radius, RefreshIsa::Baseline)
+            .refresh_reference(p, &radius, RefreshScope::All)
             .expect("refresh");
         net_digest(&net, &mut h);
         let mut hn = Fnv::new();
         net_digest(&net, &mut hn);
-        for (o, &isa) in other.iter_mut().zip(&isas) {
-            assert_eq!(r, o.refresh_isa(p, &radius, isa).expect("refresh"));
-            let mut ho = Fnv::new();
-            net_digest(o, &mut ho);
-            assert_eq!(hn.0, ho.0, "{isa} and baseline refresh differ");
-        }
+        assert_eq!(
+            r,
+            other
+                .refresh(p, &radius, RefreshScope::All)
+                .expect("refresh")
+        );
+        let mut ho = Fnv::new();
+        net_digest(&other, &mut ho);
+        assert_eq!(hn.0, ho.0, "{build} and reference refresh differ");
     }
     // The case is as hard as described: at ε_A = 1 % cells have inverted and faces have
     // stopped being Delaunay, and poke-through cells are common at both strains.
-    net.refresh_isa(&e1, &radius, RefreshIsa::Baseline)
+    net.refresh_reference(&e1, &radius, RefreshScope::All)
         .expect("refresh");
-    for (o, &isa) in other.iter_mut().zip(&isas) {
-        o.refresh_isa(&e1, &radius, isa).expect("refresh");
-        assert_eq!(net.faces().flags, o.faces().flags, "{isa}");
-    }
+    other
+        .refresh(&e1, &radius, RefreshScope::All)
+        .expect("refresh");
+    assert_eq!(net.faces().flags, other.faces().flags, "{build}");
     let r = net.last_refresh();
     // Every face's non-Delaunay flag is the exact per-face answer (thousands of these faces
     // go through the queued exact path here), in every ISA build (the same flags, above).
@@ -346,5 +328,5 @@ fn cd_packing_digest_is_unchanged() {
 const EQUAL_RADII: u64 = 0xfb16_690f_02df_8dfe;
 const POLYDISPERSE: u64 = 0x605e_f707_11d0_8781;
 const LATTICE: u64 = 0xfb41_a864_9c0d_d93c;
-/// Computed with the code of bcbe725 (before session 8's refresh changes).
+/// Computed with the code of bcbe725 (before the refresh changes of 2026-12-14).
 const CD_PACKING: u64 = 0xca51_98ed_79b6_7e5b;

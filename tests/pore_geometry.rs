@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use wetgran::geometry::delaunay::LOCAL_EDGES;
 use wetgran::geometry::pore::{
-    formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED,
+    formulas, PoreNetwork, RefreshScope, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED,
     CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
 };
 use wetgran::math::Vec3;
@@ -463,7 +463,7 @@ fn refresh_is_allocation_free_reversible_and_counts_damage() {
         })
         .collect();
     let before = common::allocations();
-    let rep = net.refresh(&moved, &r).unwrap();
+    let rep = net.refresh(&moved, &r, RefreshScope::All).unwrap();
     let after = common::allocations();
     assert_eq!(after, before, "refresh allocated");
     // The filtered count equals the exact count of the topology checker.
@@ -501,10 +501,10 @@ fn refresh_is_allocation_free_reversible_and_counts_damage() {
     let fresh = PoreNetwork::build(&moved, &r).unwrap();
     assert_eq!(fresh.last_refresh().non_delaunay_faces, 0);
     // Back to the original positions: bitwise the original state.
-    net.refresh(&pts, &r).unwrap();
+    net.refresh(&pts, &r, RefreshScope::All).unwrap();
     assert_eq!(net, original);
     // Length mismatch is an error, not a panic.
-    assert!(net.refresh(&pts[1..], &r).is_err());
+    assert!(net.refresh(&pts[1..], &r, RefreshScope::All).is_err());
 }
 
 #[test]
@@ -520,13 +520,23 @@ fn inverted_cell_is_counted_exactly() {
     assert_eq!(net.last_refresh().inverted_cells, 0);
     let mut q = pts;
     q[3][2] = 0.0; // exactly flat
-    assert_eq!(net.refresh(&q, &r).unwrap().inverted_cells, 1);
+    assert_eq!(
+        net.refresh(&q, &r, RefreshScope::All)
+            .unwrap()
+            .inverted_cells,
+        1
+    );
     q[3][2] = -1e-300; // through the opposite face by a hair
-    let rep = net.refresh(&q, &r).unwrap();
+    let rep = net.refresh(&q, &r, RefreshScope::All).unwrap();
     assert_eq!(rep.inverted_cells, 1);
     assert!(rep.needs_retriangulation());
     q[3][2] = 1e-300;
-    assert_eq!(net.refresh(&q, &r).unwrap().inverted_cells, 0);
+    assert_eq!(
+        net.refresh(&q, &r, RefreshScope::All)
+            .unwrap()
+            .inverted_cells,
+        0
+    );
 }
 
 #[test]

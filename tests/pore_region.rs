@@ -1,10 +1,10 @@
-//! The liquid-region refresh (`PoreNetwork::refresh_region`) on a real packing: the same bits
+//! The liquid-region refresh (`RefreshScope::Region`) on a real packing: the same bits
 //! as the full refresh wherever it recomputes, nothing changed elsewhere, the same
 //! re-triangulation criterion, and both instruction-set builds alike.
 
 use wetgran::geometry::delaunay::NONE;
 use wetgran::geometry::pore::{
-    PoreNetwork, RefreshIsa, RefreshReport, WallExclusion, WallPlane, CELL_INVERTED,
+    PoreNetwork, RefreshReport, RefreshScope, WallExclusion, WallPlane, CELL_INVERTED,
     FACE_NON_DELAUNAY,
 };
 
@@ -79,7 +79,7 @@ fn network_equality_is_bitwise() {
     let (e0, radius) = load("cd_n5000_e0.csv.zst");
     let (e1, _) = load("cd_n5000_e1.csv.zst");
     let mut net = PoreNetwork::build(&e0, &radius).expect("triangulates");
-    net.refresh(&e1, &radius).unwrap();
+    net.refresh(&e1, &radius, RefreshScope::All).unwrap();
     let nan = net
         .cells()
         .circumcentre
@@ -104,7 +104,7 @@ fn network_equality_is_bitwise() {
     let mut other = net.clone();
     let mut moved = e1.clone();
     moved[7][0] = f64::from_bits(moved[7][0].to_bits() ^ 1);
-    other.refresh(&moved, &radius).unwrap();
+    other.refresh(&moved, &radius, RefreshScope::All).unwrap();
     assert!(
         other != net,
         "a grain moved by one ulp must change the network"
@@ -155,8 +155,8 @@ fn region_against_full(radius: &[f64]) -> (RefreshReport, RefreshReport) {
     let built = PoreNetwork::build(&e0, &radius).expect("triangulates");
     // Before any wall is set every element is eligible: the region refresh is the full one.
     let (mut a, mut b) = (built.clone(), built.clone());
-    a.refresh(&e1, &radius).unwrap();
-    b.refresh_region(&e1, &radius).unwrap();
+    a.refresh(&e1, &radius, RefreshScope::All).unwrap();
+    b.refresh(&e1, &radius, RefreshScope::Region).unwrap();
     // Bitwise equality (`network_equality_is_bitwise`), and the same bytes.
     assert!(
         a == b && bytes(&a) == bytes(&b),
@@ -170,17 +170,20 @@ fn region_against_full(radius: &[f64]) -> (RefreshReport, RefreshReport) {
     full.update_eligibility(&e1, &walls, excl).unwrap();
     let mut region = full.clone();
     let unrefreshed = full.clone();
-    let rf = full.refresh(&e1, &radius).unwrap();
-    let rr = region.refresh_region(&e1, &radius).unwrap();
-    // Every instruction-set build of the region refresh this CPU runs gives the same bytes.
-    for isa in RefreshIsa::all_available() {
-        let mut other = unrefreshed.clone();
-        assert_eq!(other.refresh_region_isa(&e1, &radius, isa).unwrap(), rr);
-        assert!(
-            bytes(&other) == bytes(&region),
-            "{isa} region refresh differs from the widest build's"
-        );
-    }
+    let rf = full.refresh(&e1, &radius, RefreshScope::All).unwrap();
+    let rr = region.refresh(&e1, &radius, RefreshScope::Region).unwrap();
+    // The scalar reference gives the same bytes as the build the CPU runs.
+    let mut other = unrefreshed.clone();
+    assert_eq!(
+        other
+            .refresh_reference(&e1, &radius, RefreshScope::Region)
+            .unwrap(),
+        rr
+    );
+    assert!(
+        bytes(&other) == bytes(&region),
+        "the reference region refresh differs from the dispatched build's"
+    );
 
     let t = built.topology();
     let ve = region.vertex_eligible();
@@ -268,7 +271,7 @@ fn region_against_full(radius: &[f64]) -> (RefreshReport, RefreshReport) {
     let before = common::allocations();
     for w in [&lowered, &walls, &lowered, &walls] {
         region.update_eligibility(&e1, &w[..], excl).unwrap();
-        region.refresh_region(&e1, &radius).unwrap();
+        region.refresh(&e1, &radius, RefreshScope::Region).unwrap();
     }
     let allocs = common::allocations() - before;
     let mut probe = region.clone();

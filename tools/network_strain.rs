@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 use wetgran::geometry::delaunay::Triangulation;
-use wetgran::geometry::pore::{PoreNetwork, WallExclusion, WallPlane};
+use wetgran::geometry::pore::{PoreNetwork, RefreshScope, WallExclusion, WallPlane};
 
 struct Frame {
     step: u64,
@@ -68,7 +68,7 @@ fn main() -> anyhow::Result<()> {
     println!("step,inverted_cells,non_delaunay_faces,non_delaunay_cells,eligible_cells,eligible_inverted_cells,eligible_non_delaunay_faces");
     for f in &files[1..] {
         let fr = load(f)?;
-        let rep = net.refresh(&fr.pos, &fr.radius)?;
+        let rep = net.refresh(&fr.pos, &fr.radius, RefreshScope::All)?;
         net.update_eligibility(&fr.pos, &fr.walls, WallExclusion::for_radius(mean_r))?;
         let d = net.eligible_defects();
         let eligible = net.cells().eligible.iter().filter(|&&e| e).count();

@@ -12,7 +12,7 @@ pub use crate::io::sphere_file::{
 
 use crate::geometry::delaunay::DelaunayError;
 use crate::geometry::pore::{
-    NetworkError, PoreNetwork, RefreshIsa, WallExclusion, WallPlane, CELL_CLAMPED, CELL_DEGENERATE,
+    NetworkError, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_DEGENERATE,
     CELL_INVERTED, CELL_OVERLAP, CELL_POKE_THROUGH,
 };
 use crate::io::vtk::{DataValues, UnstructuredGrid, VTK_TETRA, VTK_TRIANGLE};
@@ -125,9 +125,6 @@ pub struct Summary {
     /// Doubts about the input the numbers above cannot show (also printed on stderr).
     pub warnings: Vec<String>,
     pub timing_s: Timing,
-    /// The instruction-set build of the geometry refresh that `timing_s.geometry` timed
-    /// (`baseline`, `AVX2` or `AVX-512`; every build gives the same bits).
-    pub geometry_build: &'static str,
 }
 
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -410,7 +407,6 @@ pub fn run_on_spheres(
             geometry: (t2 - t1).as_secs_f64(),
             write: 0.0,
         },
-        geometry_build: RefreshIsa::detect().name(),
     };
     for (field, value) in [
         ("total_pore_volume", summary.total_pore_volume),

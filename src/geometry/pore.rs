@@ -68,8 +68,6 @@ pub enum PoreError {
     BadPosition { index: u32, value: [f64; 3] },
     #[error("wall plane {index}: normal {normal:?} is not a finite nonzero vector")]
     BadPlane { index: u32, normal: [f64; 3] },
-    #[error("the {0} build of the refresh needs instructions this CPU lacks")]
-    IsaUnavailable(RefreshIsa),
 }
 
 /// The instruction-set builds of [`PoreNetwork::refresh`]. They run the same operations, and
@@ -78,20 +76,21 @@ pub enum PoreError {
 /// every build the CPU runs). They differ in how many lanes an instruction takes: two
 /// (baseline x86-64, SSE2), four (AVX2) or eight (AVX-512). Measured on the AMD EPYC (Zen 4)
 /// VM, full refreshes of the CD packing interleaved in one process: the AVX-512 build takes
-/// 0.85–0.88 of the AVX2 build's time (`benches/delaunay.md`, session 12).
+/// 0.85–0.88 of the AVX2 build's time (`benches/delaunay.md`, 2026-12-21).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum RefreshIsa {
+enum Isa {
     Baseline,
     Avx2,
     /// AVX-512 F, VL, DQ and BW.
     Avx512,
 }
 
-impl RefreshIsa {
-    pub const ALL: [RefreshIsa; 3] = [RefreshIsa::Baseline, RefreshIsa::Avx2, RefreshIsa::Avx512];
+impl Isa {
+    #[cfg(test)]
+    const ALL: [Isa; 3] = [Isa::Baseline, Isa::Avx2, Isa::Avx512];
 
     /// The widest build this CPU runs: what [`PoreNetwork::refresh`] takes.
-    pub fn detect() -> RefreshIsa {
+    fn detect() -> Isa {
         #[cfg(target_arch = "x86_64")]
         {
             // AVX2 too: the AVX-512 build is compiled with it (every AVX-512 CPU has it,
@@ -102,43 +101,58 @@ impl RefreshIsa {
                 && std::arch::is_x86_feature_detected!("avx512dq")
                 && std::arch::is_x86_feature_detected!("avx512bw")
             {
-                return RefreshIsa::Avx512;
+                return Isa::Avx512;
             }
             if std::arch::is_x86_feature_detected!("avx2") {
-                return RefreshIsa::Avx2;
+                return Isa::Avx2;
             }
         }
-        RefreshIsa::Baseline
+        Isa::Baseline
     }
 
     /// Whether this CPU runs the build. The builds are ordered so that a CPU that runs one
     /// runs every build before it (`detect` asks for AVX2 before it picks AVX-512).
-    pub fn available(self) -> bool {
-        self <= RefreshIsa::detect()
+    fn available(self) -> bool {
+        self <= Isa::detect()
     }
 
     /// The builds this CPU runs, baseline first (for tests and benchmarks that compare them).
-    pub fn all_available() -> Vec<RefreshIsa> {
-        RefreshIsa::ALL
-            .into_iter()
-            .filter(|i| i.available())
-            .collect()
+    #[cfg(test)]
+    fn all_available() -> Vec<Isa> {
+        Isa::ALL.into_iter().filter(|i| i.available()).collect()
     }
 
-    /// Its name in reports: `baseline`, `AVX2`, `AVX-512`.
-    pub fn name(self) -> &'static str {
+    /// Its name in benchmark reports: `baseline`, `AVX2`, `AVX-512`.
+    fn name(self) -> &'static str {
         match self {
-            RefreshIsa::Baseline => "baseline",
-            RefreshIsa::Avx2 => "AVX2",
-            RefreshIsa::Avx512 => "AVX-512",
+            Isa::Baseline => "baseline",
+            Isa::Avx2 => "AVX2",
+            Isa::Avx512 => "AVX-512",
         }
     }
 }
 
-impl std::fmt::Display for RefreshIsa {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
+/// What [`PoreNetwork::refresh`] recomputes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RefreshScope {
+    /// Every cell, face and edge.
+    All,
+    /// The liquid region only: the cells with at least three liquid-eligible vertices (as of
+    /// the last [`PoreNetwork::update_eligibility`]), their faces and edges, and the eligible
+    /// edges, which is everything the liquid model reads; then the local Delaunay test of the
+    /// faces between two such cells.
+    ///
+    /// Every recomputed value has the bits a full refresh gives it, except the
+    /// `FACE_NON_DELAUNAY` bit of a face between a region cell and a cell outside (never an
+    /// eligible face), which is left clear. The other elements keep the values of their last
+    /// refresh. The report counts the region's elements, and [`PoreNetwork::eligible_defects`]
+    /// is the same as after a full refresh.
+    ///
+    /// This is the per-step refresh of a sample between walls. The wall layers, which the
+    /// liquid never reaches, hold the flat and poke-through cells that make a full refresh
+    /// costly (on the CD packing of `tests/data`: all 3 129 poke-through cells). Before any
+    /// wall is set every element is eligible, and this is the full refresh.
+    Region,
 }
 
 /// A wall plane n·x = c. [`WallPlane::new`] normalizes n so distances come out in length units.
@@ -358,7 +372,7 @@ impl EligibleDefects {
     }
 }
 
-/// Element counts of the liquid region that [`PoreNetwork::refresh_region`] recomputes.
+/// Element counts of the liquid region that [`RefreshScope::Region`] recomputes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RegionSize {
     pub cells: u32,
@@ -474,7 +488,7 @@ impl PoreNetwork {
             region: Region::default(),
         };
         net.rebuild_region();
-        net.refresh(pos, radius)?;
+        net.refresh(pos, radius, RefreshScope::All)?;
         Ok(net)
     }
 
@@ -531,85 +545,60 @@ impl PoreNetwork {
         self.last
     }
 
-    /// Recomputes all stored geometry for new positions, keeping the topology. Allocation-free.
-    /// Radii must be positive and finite (checked by [`PoreNetwork::new`]; here only lengths are
-    /// checked, to keep the hot path lean).
+    /// Recomputes the stored geometry of `scope` for new positions, keeping the topology.
+    /// Allocation-free. Radii must be positive and finite (checked by [`PoreNetwork::new`];
+    /// here only lengths are checked, to keep the hot path lean). Runs the widest
+    /// instruction-set build of the kernel this CPU has; every build gives the bits of the
+    /// scalar reference ([`PoreNetwork::refresh_reference`]).
     pub fn refresh<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
+        scope: RefreshScope,
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, RefreshIsa::detect(), false)
+        self.refresh_with(pos, radius, Isa::detect(), scope == RefreshScope::Region)
     }
 
-    /// Recomputes the geometry of the liquid region only: the cells with at least three
-    /// liquid-eligible vertices (as of the last [`PoreNetwork::update_eligibility`]), their
-    /// faces and edges, and the eligible edges, which is everything the liquid model reads;
-    /// then the local Delaunay test of the faces between two such cells.
-    ///
-    /// Every recomputed value has the bits [`PoreNetwork::refresh`] gives it, except the
-    /// `FACE_NON_DELAUNAY` bit of a face between a region cell and a cell outside (never an
-    /// eligible face), which is left clear. The other elements keep the values of their last
-    /// refresh. The report counts the region's elements, and [`PoreNetwork::eligible_defects`]
-    /// is the same as after a full refresh.
-    ///
-    /// This is the per-step refresh of a sample between walls. The wall layers, which the
-    /// liquid never reaches, hold the flat and poke-through cells that make a full refresh
-    /// costly (on the CD packing of `tests/data`: all 3 129 poke-through cells). Before any
-    /// wall is set every element is eligible, and this is the full refresh. Allocation-free.
-    pub fn refresh_region<P: Point3>(
-        &mut self,
-        pos: &[P],
-        radius: &[f64],
-    ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, RefreshIsa::detect(), true)
-    }
-
-    /// [`PoreNetwork::refresh`] in the instruction-set build `isa` whatever the CPU's widest
-    /// (an error where the CPU lacks it): the same bits in every build (public for the tests and
-    /// the benchmark that compare them).
+    /// [`PoreNetwork::refresh`] by the scalar reference build (two-lane baseline code, no
+    /// lane finish), which the fast builds are tested against.
     #[doc(hidden)]
-    pub fn refresh_isa<P: Point3>(
+    pub fn refresh_reference<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
-        isa: RefreshIsa,
+        scope: RefreshScope,
     ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, isa, false)
+        self.refresh_with(pos, radius, Isa::Baseline, scope == RefreshScope::Region)
     }
 
-    /// [`PoreNetwork::refresh_region`] in the instruction-set build `isa`, as
-    /// [`PoreNetwork::refresh_isa`].
+    /// The name of the build [`PoreNetwork::refresh`] runs on this CPU (`baseline`, `AVX2`,
+    /// `AVX-512`), so that a benchmark's timings name what they time.
     #[doc(hidden)]
-    pub fn refresh_region_isa<P: Point3>(
-        &mut self,
-        pos: &[P],
-        radius: &[f64],
-        isa: RefreshIsa,
-    ) -> Result<RefreshReport, PoreError> {
-        self.refresh_with(pos, radius, isa, true)
+    pub fn refresh_build() -> &'static str {
+        Isa::detect().name()
     }
 
     fn refresh_with<P: Point3>(
         &mut self,
         pos: &[P],
         radius: &[f64],
-        isa: RefreshIsa,
+        isa: Isa,
         region: bool,
     ) -> Result<RefreshReport, PoreError> {
         let nv = self.topo.num_vertices;
         check_len("positions", nv, pos.len())?;
         check_len("radii", nv, radius.len())?;
         if !isa.available() {
-            return Err(PoreError::IsaUnavailable(isa));
+            // Not reached: `refresh` takes the detected build, the reference the baseline.
+            return self.refresh_with(pos, radius, Isa::Baseline, region);
         }
         let rep = match isa {
-            // SAFETY: the CPU has the build's instructions (`RefreshIsa::available`).
+            // SAFETY: the CPU has the build's instructions (`Isa::available`).
             #[cfg(target_arch = "x86_64")]
-            RefreshIsa::Avx2 => unsafe { self.refresh_avx2(pos, radius, region) },
+            Isa::Avx2 => unsafe { self.refresh_avx2(pos, radius, region) },
             #[cfg(target_arch = "x86_64")]
-            RefreshIsa::Avx512 => unsafe { self.refresh_avx512(pos, radius, region) },
-            // Off x86-64 only the baseline build is available (`RefreshIsa::detect`).
+            Isa::Avx512 => unsafe { self.refresh_avx512(pos, radius, region) },
+            // Off x86-64 only the baseline build is available (`Isa::detect`).
             _ => self.refresh_baseline(pos, radius, region),
         };
         self.last = rep;
@@ -772,7 +761,7 @@ impl PoreNetwork {
 
     /// Recomputes liquid eligibility for the wall planes: a vertex is eligible when its centre
     /// is at least `excl.distance` from every plane; an element when all its vertices are.
-    /// Also the liquid region of [`PoreNetwork::refresh_region`]. Allocation-free after the
+    /// Also the liquid region of [`RefreshScope::Region`]. Allocation-free after the
     /// first call; where no vertex changes, only the vertex test runs, and where a few do, only
     /// the elements around them are updated.
     pub fn update_eligibility<P: Point3>(
@@ -1002,5 +991,69 @@ fn check_len(what: &'static str, expected: u32, got: usize) -> Result<(), PoreEr
             expected,
             got,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every instruction-set build this CPU runs gives the scalar reference's bits, for both
+    /// scopes, equal and unequal radii (tests/network_digest.rs checks the dispatched build on
+    /// real packings).
+    #[test]
+    fn every_build_gives_the_reference_bits() {
+        let mut x = 2024u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Jittered simple-cubic centres, spacing 2.2, R about 1, moved by up to ±0.05 after
+        // the build.
+        let m = 6;
+        let mut pts = Vec::new();
+        for i in 0..m {
+            for j in 0..m {
+                for k in 0..m {
+                    let c = [i, j, k].map(|a| 2.2 * a as f64);
+                    pts.push([0, 1, 2].map(|a| c[a] + 0.2 * (next() - 0.5)));
+                }
+            }
+        }
+        let moved: Vec<[f64; 3]> = pts
+            .iter()
+            .map(|p| p.map(|c| c + 0.1 * (next() - 0.5)))
+            .collect();
+        let planes = WallPlane::box_around(&pts, 1.0).unwrap();
+        for unequal in [false, true] {
+            let radius: Vec<f64> = (0..pts.len())
+                .map(|_| if unequal { 0.9 + 0.1 * next() } else { 1.0 })
+                .collect();
+            let mut base = PoreNetwork::build(&pts, &radius).unwrap();
+            base.update_eligibility(&moved, &planes, WallExclusion::for_radius(1.0))
+                .unwrap();
+            let size = base.region_size();
+            assert!(size.cells > 0 && (size.cells as usize) < base.topology().num_cells());
+            for scope in [RefreshScope::All, RefreshScope::Region] {
+                let mut reference = base.clone();
+                reference.refresh_reference(&moved, &radius, scope).unwrap();
+                for isa in Isa::all_available() {
+                    let mut net = base.clone();
+                    net.refresh_with(&moved, &radius, isa, scope == RefreshScope::Region)
+                        .unwrap();
+                    assert!(
+                        net == reference,
+                        "{isa:?} {scope:?} unequal radii {unequal}"
+                    );
+                }
+                let mut dispatched = base.clone();
+                dispatched.refresh(&moved, &radius, scope).unwrap();
+                assert!(dispatched == reference, "{scope:?}");
+            }
+        }
+        assert_eq!(Isa::ALL[0], Isa::Baseline);
+        assert!(Isa::Baseline.available());
     }
 }

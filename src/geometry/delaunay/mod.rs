@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 /// result. Why: the build's scattered reads (kernel slots in canonical order, cells around a
 /// vertex, a conflict test's neighbour tets) miss the L2 cache on a 5 000-point input, and
 /// on an AMD EPYC VM the prefetches below made builds 18 % faster (paired median of 150
-/// interleaved builds, session 9).
+/// interleaved builds, 2026-12-21; `benches/delaunay.md`).
 #[inline(always)]
 pub(crate) fn prefetch<T>(x: Option<&T>) {
     #[cfg(target_arch = "x86_64")]

@@ -16,9 +16,9 @@
 //! Unequal radii (a polydisperse packing) need four `atan2` per cell (one solid angle per
 //! vertex), and two `atan2` and an Apollonius root per face; called one by one they made that
 //! refresh five times the equal-radii one. [`half_angle_lanes`] and [`face_unequal_lanes`] run
-//! them in lanes too, and the per-element finish stays scalar (session 14, the CD packing with
-//! radii drawn from [0.9, 1] R, AVX2 build on a Zen 3 VM: 13.4 → 5.6 ms per refresh; the
-//! baseline build 14.1 → 8.5 ms).
+//! them in lanes too, and the per-element finish stays scalar (2026-12-22, commit ca17c1e, the
+//! CD packing with radii drawn from [0.9, 1] R, AVX2 build on an AMD EPYC Zen 3 VM: 13.4 →
+//! 5.6 ms per refresh; the baseline build 14.1 → 8.5 ms).
 
 use super::{formulas, CELL_INVERTED};
 use crate::geometry::delaunay::predicates;
@@ -117,8 +117,8 @@ pub(super) fn half_angle_lanes(i: &CellIn, o: &CellOut, half: &mut [[f64; CH]; 4
         let l = [0, 1, 2, 3, 4, 5].map(|k| i.l[k][j]);
         // As in the scalar pass: N = |v6| = |−det|.
         let n = (-o.det[j]).abs();
-        // A loop, not `array::map`: maps in lane code were not always inlined (lanes.rs's
-        // module notes, session 12).
+        // A loop, not `array::map`: maps in lane code were not always inlined (this module's
+        // notes).
         let dv = formulas::vos_denominators(l);
         for (hv, d) in half.iter_mut().zip(dv) {
             hv[j] = fdlibm_atan2::atan2_lane(n, d);

@@ -1,5 +1,5 @@
-//! The liquid region of a pore network: which elements
-//! [`PoreNetwork::refresh_region`](super::PoreNetwork::refresh_region) recomputes.
+//! The liquid region of a pore network: which elements a refresh with
+//! [`RefreshScope::Region`](super::RefreshScope::Region) recomputes.
 //!
 //! Liquid lives only on eligible elements (all vertices at least d ≈ 2R from every wall, paper
 //! §2.3). The region holds what their geometry and their local Delaunay test read:

@@ -7,7 +7,9 @@
 //! region has the same bits: the region refresh gives each of its elements what a full refresh
 //! gives it.
 
-use crate::geometry::pore::{PoreError, PoreNetwork, RefreshReport, WallExclusion, WallPlane};
+use crate::geometry::pore::{
+    PoreError, PoreNetwork, RefreshReport, RefreshScope, WallExclusion, WallPlane,
+};
 use crate::params::Params;
 use crate::world::World;
 use std::sync::Arc;
@@ -30,7 +32,7 @@ impl PoreScratch {
 /// Refreshes the pore network's liquid region for this step's walls: first the eligibility
 /// (no liquid structure on a vertex closer than the wall exclusion to any wall, paper §2.3;
 /// only the elements around grains that crossed it are updated), then the geometry of the
-/// region ([`PoreNetwork::refresh_region`]: the elements the liquid model reads, bit for bit
+/// region ([`RefreshScope::Region`]: the elements the liquid model reads, bit for bit
 /// what a full refresh gives them). The wall layers outside it, where the flat and
 /// poke-through cells are, keep their last values, which nothing reads.
 ///
@@ -84,5 +86,5 @@ pub fn refresh(
     };
     net.update_eligibility(pos, planes, excl)?;
     saved.set_vertex_eligible(net.vertex_eligible());
-    net.refresh_region(pos, radius).map(Some)
+    net.refresh(pos, radius, RefreshScope::Region).map(Some)
 }
