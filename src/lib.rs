@@ -9,9 +9,12 @@
 //! * [`io::checkpoint`] — atomic, checksummed, versioned checkpoints; [`io::archive`] — the
 //!   keyframe index of a run; [`io::event_log`] — the instability event log.
 //! * [`diag`] — per-section digests of the state.
+//! * [`analysis`] — observables, the columns of `series.csv`, the triaxial read-out and the
+//!   Mohr–Coulomb envelope.
 //!
 //! Determinism contract: same binary + scenario + seed ⇒ identical state bytes at every step;
 //! a run resumed from a checkpoint is byte-identical to the uninterrupted one.
+pub mod analysis;
 pub mod cli;
 pub mod diag;
 pub mod geometry;

@@ -5,7 +5,8 @@ use clap::Parser;
 use common::temp_dir;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use wetgran::cli::envelope::{self, fit, ErrorMethod, FitKind};
+use wetgran::analysis::envelope::{evaluate, fit, Envelope, ErrorMethod, FitKind};
+use wetgran::cli::envelope;
 use wetgran::cli::plot;
 
 // ---------------------------------------------------------------------------------------------
@@ -31,11 +32,7 @@ fn reference_fit(p: &[(f64, f64, f64)], weighted: bool) -> (f64, f64, f64, f64, 
 
 /// Linear error propagation from the data by central finite differences:
 /// var f = Σ_i (∂f/∂y_i)² σ_i², with σ_i the given stderrs (or `sigma` for all points).
-fn fd_error(
-    p: &[(f64, f64, f64)],
-    sigma: Option<f64>,
-    f: impl Fn(&envelope::Envelope) -> f64,
-) -> f64 {
+fn fd_error(p: &[(f64, f64, f64)], sigma: Option<f64>, f: impl Fn(&Envelope) -> f64) -> f64 {
     let mut var = 0.0;
     for i in 0..p.len() {
         let h = 1e-5 * (1.0 + p[i].1.abs());
@@ -51,7 +48,7 @@ fn fd_error(
 }
 
 /// Reads one quantity off a fit.
-type Getter = fn(&envelope::Envelope) -> f64;
+type Getter = fn(&Envelope) -> f64;
 
 fn close(x: f64, y: f64, rel: f64) -> bool {
     (x - y).abs() <= rel * (1.0 + y.abs())
@@ -412,7 +409,7 @@ fn envelope_cli_end_to_end() {
         plot: None,
         separate: false,
     };
-    let groups = envelope::evaluate(&args.runs, false).unwrap();
+    let groups = evaluate(&args.runs, false).unwrap();
     assert_eq!(groups.len(), 1);
     let g = envelope::group_json(&groups[0]);
     assert_eq!(g["fit"], "unweighted");
@@ -652,7 +649,7 @@ fn envelope_pools_replicates() {
     add("s40b", 40.0, 44.32, 0.1);
     add("s60c", 60.0, 68.0, 0.2);
 
-    let groups = envelope::evaluate(&dirs, false).unwrap();
+    let groups = evaluate(&dirs, false).unwrap();
     assert_eq!(groups.len(), 1);
     let g = &groups[0];
     let sig: Vec<f64> = g.points.iter().map(|p| p.sigma3).collect();
@@ -707,7 +704,7 @@ fn envelope_pools_replicates() {
     assert!(v["replicate_note"].as_str().unwrap().contains("1 point(s)"));
 
     // --separate: the six runs with their block errors, as before pooling existed.
-    let sep = envelope::evaluate(&dirs, true).unwrap();
+    let sep = evaluate(&dirs, true).unwrap();
     let raw = [
         (60.0, 66.0, 0.2),
         (20.0, 22.1, 0.06),

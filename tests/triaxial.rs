@@ -266,7 +266,7 @@ stop = { max_steps = 4000 }
 "#;
     let (mut w, p, mut ws) = setup(text);
     advance(&mut w, &p, &mut ws, 4000);
-    let (z, nr) = wetgran::diag::observe::constraint_coordination(&w);
+    let (z, nr) = wetgran::analysis::observe::constraint_coordination(&w);
     assert!(nr > 120, "non-rattlers {nr}");
     assert!(
         (z - 6.0).abs() / 6.0 < 0.02,

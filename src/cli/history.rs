@@ -3,8 +3,8 @@
 //! child links): one row per event and structure, with volume, pressure, bridges, menisci and
 //! filled pores after the event, against step and axial strain (ε_A of the last `series.csv`
 //! row at or before the end of the event's step; empty without a series).
+use crate::analysis::run_dir::read_series;
 use crate::io::event_log::EventLog;
-use crate::io::plot::run_dir::read_series;
 use anyhow::{bail, Result};
 use std::collections::BTreeSet;
 use std::path::PathBuf;

@@ -6,7 +6,6 @@ pub mod history;
 pub mod network;
 pub mod plot;
 pub mod replay;
-pub mod replicates;
 
 /// Writes one line to standard output. A closed pipe (`wetgran … | head`) comes back as an
 /// `io::ErrorKind::BrokenPipe` error, which `main` ends quietly with success: the reader has

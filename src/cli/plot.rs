@@ -10,7 +10,8 @@
 //! Every row of `series.csv` with finite `eps_a` and `q` (resp. `eps_v`) is plotted; σ₃ in the
 //! legend and the window come from `summary.json`'s `triaxial` block. The written paths are
 //! printed one per line.
-use crate::io::plot::run_dir::{read_series, read_summary, run_name, Series, DEFAULT_WINDOW};
+use crate::analysis::columns::{EPS_A, EPS_V, PHASE, Q};
+use crate::analysis::run_dir::{read_series, read_summary, run_name, Series, DEFAULT_WINDOW};
 use crate::io::plot::{fmt_num, line_chart, Curve, LineChart};
 use anyhow::{anyhow, bail, Result};
 use std::path::PathBuf;
@@ -49,13 +50,13 @@ fn shear_phase_index(dir: &std::path::Path) -> Option<usize> {
 fn load(dir: &std::path::Path) -> Result<RunCurves> {
     let summary = read_summary(dir)?;
     let path = dir.join("series.csv");
-    let s: Series = read_series(&path, &["eps_a", "eps_v", "q"])?;
+    let s: Series = read_series(&path, &[EPS_A, EPS_V, Q])?;
     // Only the shear phase: ε_A, ε_V are measured from the start of the current phase, so the
     // rows of earlier phases (compaction) would draw meaningless strains.
     let shear = shear_phase_index(dir);
     // Older or hand-made series may lack the phase column: then every row is drawn.
-    let phases = read_series(&path, &["phase"]).ok();
-    let phase: Option<&[f64]> = phases.as_ref().and_then(|p| p.column("phase").ok());
+    let phases = read_series(&path, &[PHASE]).ok();
+    let phase: Option<&[f64]> = phases.as_ref().and_then(|p| p.column(PHASE).ok());
     let keep = |k: usize| match (shear, phase) {
         (Some(i), Some(ph)) => ph[k] == i as f64,
         _ => true,
@@ -67,14 +68,14 @@ fn load(dir: &std::path::Path) -> Result<RunCurves> {
             .map(|k| (sx * xs[k], sy * ys[k]))
             .collect())
     };
-    let q = pairs("eps_a", "q", 100.0, 1.0)?;
+    let q = pairs(EPS_A, Q, 100.0, 1.0)?;
     if q.is_empty() {
         bail!(
             "{}: no row has finite eps_a and q values (no shear phase recorded?)",
             path.display()
         );
     }
-    let epsv = pairs("eps_a", "eps_v", 100.0, 100.0)?;
+    let epsv = pairs(EPS_A, EPS_V, 100.0, 100.0)?;
     let t = &summary.triaxial;
     Ok(RunCurves {
         label: format!("{}\nσ₃ = {}", run_name(dir), fmt_num(t.sigma3)),

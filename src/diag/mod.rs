@@ -5,8 +5,6 @@
 //! the section digests in a fixed order. The state never holds `-0.0` (see `math::canon`), so
 //! these bytes compare values.
 
-pub mod observe;
-
 use crate::world::World;
 use serde::Serialize;
 

@@ -1,7 +1,9 @@
 //! Running a scenario: the step loop with its observers (series, checkpoints, progress,
 //! summary). Observers only read the state between steps.
 
-use crate::diag::{hex, observe::observe, section_digests, world_digest};
+use crate::analysis::columns::{self, EPS_A, I1_PAIRS, NATURAL_RESIDUAL, PHASE, Q, STEP};
+use crate::analysis::{diagnostics, run_dir, triaxial};
+use crate::diag::{hex, section_digests, world_digest};
 use crate::io::archive::{self, Keyframe};
 use crate::io::checkpoint::{self, CheckpointError};
 use crate::io::event_log;
@@ -9,7 +11,6 @@ use crate::params::Params;
 use crate::scenario::{phases, Scenario};
 use crate::step::{self, StepError, Workspace};
 use crate::world::World;
-use std::fmt::Write as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -169,7 +170,7 @@ impl Runner {
         std::fs::write(&resolved, &scenario_toml).map_err(io_err(&resolved))?;
         let wall_names: Vec<String> = world.walls.iter().map(|w| w.name.clone()).collect();
         let series_path = out.join("series.csv");
-        let header = series_header(&wall_names);
+        let header = columns::header(&wall_names);
         // Keep rows up to the starting step (resume into the same folder), drop the rest.
         let mut kept = String::new();
         if let Ok(old) = std::fs::read_to_string(&series_path) {
@@ -258,61 +259,12 @@ impl Runner {
     }
 
     fn write_row(&mut self) -> Result<(), RunError> {
-        let o = observe(&self.world, &self.ws.stats);
-        let s = &self.ws.stats;
-        // The last solve's rows and bodies are still in the workspace: the law's residual on
-        // its result (a diagnostic, only on logged steps).
-        let nat = crate::step::solid::residual::natural_residual(&self.ws.solid);
         let mut row = String::new();
-        let _ = write!(
-            row,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            o.step,
-            o.time,
-            self.world.phase.index,
-            o.kinetic_energy,
-            s.solve.contacts,
-            s.solid.closed,
-            s.solve.sweeps,
-            s.solve.residual,
-            s.solve.residual_max,
-            nat.relative,
-            nat.max,
-            s.solve.converged as u8,
-            s.solid.sliding_fraction,
-            s.solid.max_penetration,
-            o.extents[0],
-            o.extents[1],
-            o.extents[2],
-            o.volume,
-            o.solid_fraction
-        );
-        let _ = write!(
-            row,
-            ",{},{},{},{},{},{},{}",
-            o.eps_a, o.eps_v, o.sigma1, o.sigma3, o.q, o.coordination, o.non_rattlers
-        );
-        let b = s.bridges.unwrap_or_default();
-        let _ = write!(row, ",{},{}", b.bridges, b.volume_error);
-        // Criterion i1 as the pendular model's validity check, as the run goes (empty when dry
-        // or when the exact table has no filling angles for the contact angle).
-        let i1 = self
-            .params
-            .liquid
-            .as_ref()
-            .and_then(|l| crate::step::events::bridges::i1_pairs(&self.world, l))
-            .and_then(|r| r.ok());
-        match i1 {
-            Some(n) => {
-                let _ = write!(row, ",{n}");
-            }
-            None => row.push(','),
-        }
-        for (w, st) in o.wall_stress.iter().enumerate() {
-            let _ = write!(row, ",{},{}", self.world.walls[w].offset, st);
-        }
+        let values = columns::Row::new(&self.world, &self.params, &self.ws);
+        columns::write_row(&values, &mut row);
+        row.push('\n');
         let path = self.out.join("series.csv");
-        writeln!(self.series, "{row}").map_err(io_err(&path))
+        self.series.write_all(row.as_bytes()).map_err(io_err(&path))
     }
 
     /// Steps until the last phase ends (or `until_step`), with the observers.
@@ -431,7 +383,25 @@ impl Runner {
             .map(|(n, d)| (n.to_string(), serde_json::json!(hex(&d))))
             .collect();
         let sp = &self.params.solver;
-        let series = Series::read(&self.out.join("series.csv"));
+        // Read back rather than accumulated, so that a resumed run reports the same as an
+        // uninterrupted one; a summary is written even when the run failed before any row.
+        let series = run_dir::read_series(
+            &self.out.join("series.csv"),
+            &[STEP, PHASE, EPS_A, Q, NATURAL_RESIDUAL, I1_PAIRS],
+        )
+        .ok();
+        let phase_names: Vec<&str> = self.params.phases.iter().map(|p| p.name.as_str()).collect();
+        let residual = series.as_ref().map_or(serde_json::Value::Null, |s| {
+            diagnostics::residual_summary(s, &phase_names)
+        });
+        let i1 = (self.params.liquid.as_ref())
+            .and(series.as_ref())
+            .and_then(diagnostics::i1_summary);
+        let triaxial = self
+            .triaxial_readout()
+            .map_or(serde_json::Value::Null, |r| {
+                triaxial::summary(series.as_ref(), &r)
+            });
         let summary = serde_json::json!({
             "scenario": self.scenario.name,
             "scenario_hash": self.scenario_hash,
@@ -463,12 +433,12 @@ impl Runner {
                 "total_sweeps": self.ws.total_sweeps,
                 "mean_sweeps_per_step": if steps > 0 { self.ws.total_sweeps as f64 / steps as f64 } else { 0.0 },
                 "unconverged_steps": self.ws.unconverged_steps,
-                "natural_residual": self.residual_summary(&series),
+                "natural_residual": residual,
             },
             "phases": self.phase_log.iter().map(|(n, s, e)| serde_json::json!({"name": n, "start_step": s, "end_step": e})).collect::<Vec<_>>(),
             "walls": self.wall_names,
-            "triaxial": self.triaxial_summary(&series),
-            "i1": self.i1_summary(&series),
+            "triaxial": triaxial,
+            "i1": i1,
         });
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("json");
@@ -477,129 +447,20 @@ impl Runner {
     }
 }
 
-/// `series.csv` as read back for the summary: the header and each row's fields. A missing or
-/// unreadable file is an empty table (a summary is written even when the run failed early).
-struct Series {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Series {
-    fn read(path: &Path) -> Series {
-        let text = std::fs::read_to_string(path).unwrap_or_default();
-        let mut lines = text.lines();
-        let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
-        let header = lines.next().map(split).unwrap_or_default();
-        Series {
-            header,
-            rows: lines.map(split).collect(),
-        }
-    }
-
-    fn col(&self, name: &str) -> Option<usize> {
-        self.header.iter().position(|h| h == name)
-    }
-}
-
-/// Field `c` of a row, parsed.
-fn field<T: std::str::FromStr>(row: &[String], c: usize) -> Option<T> {
-    row.get(c).and_then(|x| x.parse().ok())
-}
-
 impl Runner {
-    /// Criterion i1 over the rows of `series.csv` (null when dry): the largest number of
-    /// touching bridge pairs on one grain and the first step at which any appeared — the run's
-    /// statement of where the pendular model stopped holding.
-    fn i1_summary(&self, series: &Series) -> Option<serde_json::Value> {
-        self.params.liquid.as_ref()?;
-        let col = series.col("i1_pairs")?;
-        let (mut max, mut first, mut rows) = (0u64, None, 0u64);
-        for f in &series.rows {
-            let (Some(step), Some(n)) = (field::<u64>(f, 0), field::<u64>(f, col)) else {
-                continue;
-            };
-            rows += 1;
-            max = max.max(n);
-            if n > 0 && first.is_none() {
-                first = Some(step);
-            }
-        }
-        Some(serde_json::json!({"rows": rows, "pairs_max": max, "first_step_with_pairs": first}))
-    }
-
-    /// The natural-map residual (Σ|F|/Σ|P|, see `step::solid::residual`) over the rows of
-    /// `series.csv` that have one: mean, median and max, per phase (null without rows).
-    fn residual_summary(&self, series: &Series) -> serde_json::Value {
-        let (Some(cp), Some(cr)) = (series.col("phase"), series.col("natural_residual")) else {
-            return serde_json::Value::Null;
-        };
-        let mut per_phase: Vec<Vec<f64>> = vec![Vec::new(); self.params.phases.len()];
-        for f in &series.rows {
-            if let (Some(p), Some(r)) = (field::<usize>(f, cp), field::<f64>(f, cr)) {
-                if let Some(v) = per_phase.get_mut(p) {
-                    v.push(r);
-                }
-            }
-        }
-        let phases: Vec<serde_json::Value> = per_phase
-            .iter_mut()
-            .zip(&self.params.phases)
-            .filter(|(v, _)| !v.is_empty())
-            .map(|(v, ph)| {
-                v.sort_by(f64::total_cmp);
-                let mean = v.iter().sum::<f64>() / v.len() as f64;
-                serde_json::json!({
-                    "phase": ph.name,
-                    "rows": v.len(),
-                    "mean": mean,
-                    "median": v[v.len() / 2],
-                    "max": v[v.len() - 1],
-                })
-            })
-            .collect();
-        serde_json::json!({
-            "norm": "natural map F = r - P_K(r - u/w_n) with De Saxce's velocity: sum|F| / sum|P|, on the steps that write series.csv",
-            "phases": phases,
-        })
-    }
-
-    /// q_max from the rows of `series.csv` (so a resumed run reports the same as an
-    /// uninterrupted one): rows of the shear phase with ε_A in the window. Its standard error
-    /// comes from 10 consecutive block means, since neighbouring rows are correlated.
-    fn triaxial_summary(&self, series: &Series) -> serde_json::Value {
-        let Some(t) = &self.scenario.triaxial else {
-            return serde_json::Value::Null;
-        };
-        let shear = self
-            .params
-            .phases
-            .iter()
-            .position(|p| p.name == t.shear_phase);
-        let col = |n: &str| series.col(n);
-        let (Some(cp), Some(ce), Some(cq)) = (col("phase"), col("eps_a"), col("q")) else {
-            return serde_json::Value::Null;
-        };
-        let mut q = Vec::new();
-        for f in &series.rows {
-            let num = |c: usize| field::<f64>(f, c);
-            if num(cp).map(|p| p as usize) == shear {
-                if let (Some(e), Some(v)) = (num(ce), num(cq)) {
-                    if e >= t.window[0] && e <= t.window[1] && v.is_finite() {
-                        q.push(v);
-                    }
-                }
-            }
-        }
-        let (mean, se) = block_mean(&q, 10);
-        serde_json::json!({
-            "sigma3": t.sigma3,
-            "q_max": mean,
-            "q_max_stderr": se,
-            "stderr_method": "standard error of 10 consecutive block means",
-            "window": t.window,
-            "samples": q.len(),
-            "liquid_content": t.liquid_content,
-            "shear_phase": t.shear_phase,
+    /// The scenario's triaxial read-out.
+    fn triaxial_readout(&self) -> Option<triaxial::Readout> {
+        let t = self.scenario.triaxial.as_ref()?;
+        Some(triaxial::Readout {
+            shear_phase: t.shear_phase.clone(),
+            shear_index: self
+                .params
+                .phases
+                .iter()
+                .position(|p| p.name == t.shear_phase),
+            sigma3: t.sigma3,
+            window: t.window,
+            liquid_content: Some(t.liquid_content),
         })
     }
 }
@@ -613,25 +474,6 @@ pub fn pore_refresh_build(world: &World) -> Option<&'static str> {
         .pores
         .as_ref()
         .map(|_| crate::geometry::pore::RefreshIsa::detect().name())
-}
-
-/// Mean and its standard error from `blocks` consecutive block means (None without data;
-/// the error is None with fewer samples than blocks).
-pub fn block_mean(x: &[f64], blocks: usize) -> (Option<f64>, Option<f64>) {
-    if x.is_empty() {
-        return (None, None);
-    }
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    if x.len() < blocks || blocks < 2 {
-        return (Some(mean), None);
-    }
-    let size = x.len() / blocks;
-    let means: Vec<f64> = (0..blocks)
-        .map(|b| x[b * size..(b + 1) * size].iter().sum::<f64>() / size as f64)
-        .collect();
-    let m = means.iter().sum::<f64>() / blocks as f64;
-    let var = means.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (blocks - 1) as f64;
-    (Some(mean), Some((var / blocks as f64).sqrt()))
 }
 
 /// Opens the event log for appending after the records of steps before `step` (a resumed run
@@ -663,16 +505,6 @@ fn open_event_log(path: &Path, step: u64) -> Result<std::fs::File, RunError> {
     use std::io::Seek;
     f.seek(std::io::SeekFrom::End(0)).map_err(io_err(path))?;
     Ok(f)
-}
-
-fn series_header(walls: &[String]) -> String {
-    let mut h = String::from(
-        "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,natural_residual,natural_residual_max,converged,sliding_fraction,max_penetration,Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,non_rattlers,bridges,liquid_volume_error,i1_pairs",
-    );
-    for w in walls {
-        let _ = write!(h, ",{w}_pos,{w}_stress");
-    }
-    h
 }
 
 fn progress_bar(enabled: bool, total: u64) -> Option<indicatif::ProgressBar> {

@@ -3,8 +3,8 @@
 //! Text is drawn with the bundled DejaVu Sans (`src/io/font/`, Bitstream Vera licence, from
 //! Debian's `fonts-dejavu-core`), registered from bytes for plotters' `ab_glyph` renderer: no
 //! system fonts, fontconfig or freetype are involved, so the figures are the same on every
-//! machine. The drawing code takes plain data; reading run folders lives in [`run_dir`].
-pub mod run_dir;
+//! machine. The drawing code takes plain data; reading run folders lives in
+//! [`crate::analysis::run_dir`].
 
 use anyhow::{anyhow, bail, Result};
 use plotters::coord::Shift;

@@ -1,4 +1,4 @@
-//! Replicate runs in `wetgran envelope`: runs of one liquid content at the same σ₃ (other solver
+//! Replicate runs in the envelope ([`super::envelope`]): runs of one liquid content at the same σ₃ (other solver
 //! seeds or packings) pooled into one point of the fit.
 //!
 //! Why: a run's `q_max_stderr` is the standard error of its block means, i.e. the noise *within*
@@ -17,7 +17,7 @@
 //!
 //! A single run keeps its block error (`stderr_source: "block"`), which is then a lower bound.
 
-use crate::io::plot::run_dir::RunSummary;
+use super::run_dir::RunSummary;
 
 /// Where a point's standard error came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
