@@ -95,22 +95,7 @@ impl Runner {
     /// series is cut back to the checkpoint's step and continued).
     pub fn resume(ckpt: &Path, out: &Path) -> Result<Runner, RunError> {
         let ck = checkpoint::load(ckpt)?;
-        let scenario = Scenario::parse(
-            &ck.scenario_toml,
-            &format!("{} (embedded scenario)", ckpt.display()),
-        )
-        .map_err(|e| CheckpointError::Corrupted {
-            path: ckpt.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        if scenario.hash_hex() != ck.header.scenario_hash {
-            return Err(CheckpointError::ScenarioMismatch {
-                path: ckpt.display().to_string(),
-                expected: scenario.hash_hex(),
-                found: ck.header.scenario_hash,
-            }
-            .into());
-        }
+        let scenario = embedded_scenario(ckpt, &ck.scenario_toml, &ck.header.scenario_hash)?;
         Self::with_world(scenario, ck.world, out)
     }
 
@@ -448,7 +433,7 @@ impl Runner {
 }
 
 impl Runner {
-    /// The scenario's triaxial read-out.
+    /// The scenario's triaxial read-out, labelled with the liquid actually put in.
     fn triaxial_readout(&self) -> Option<triaxial::Readout> {
         let t = self.scenario.triaxial.as_ref()?;
         Some(triaxial::Readout {
@@ -460,9 +445,58 @@ impl Runner {
                 .position(|p| p.name == t.shear_phase),
             sigma3: t.sigma3,
             window: t.window,
-            liquid_content: Some(t.liquid_content),
+            liquid_content: self.scenario.triaxial_liquid_content(),
         })
     }
+}
+
+/// The scenario embedded in checkpoint `path`, checked against the header's hash.
+///
+/// A scenario written before the triaxial read-out took its liquid content from the liquid may
+/// carry a `triaxial.liquid_content` label that disagrees with it (a `--set` of the liquid's):
+/// it hashes as written, and resumes without the stale label, with a warning, since the physics
+/// never read it.
+fn embedded_scenario(path: &Path, text: &str, hash: &str) -> Result<Scenario, RunError> {
+    let origin = format!("{} (embedded scenario)", path.display());
+    let corrupted = |reason: String| CheckpointError::Corrupted {
+        path: path.display().to_string(),
+        reason,
+    };
+    let (scenario, written, warning) = match Scenario::parse(text, &origin) {
+        Ok(sc) => {
+            let h = sc.hash_hex();
+            (sc, h, None)
+        }
+        Err(crate::scenario::ScenarioError::Invalid { key, .. })
+            if key == "triaxial.liquid_content" =>
+        {
+            let mut raw: Scenario = toml::from_str(text).map_err(|e| corrupted(e.to_string()))?;
+            let h = raw.hash_hex();
+            let stale = raw.triaxial.as_mut().and_then(|t| t.liquid_content.take());
+            let sc = Scenario::parse(&raw.resolved_toml(), &origin)
+                .map_err(|e| corrupted(e.to_string()))?;
+            let warning = format!(
+                "{origin}: `{key}` = {} disagrees with the liquid put in; resuming without it \
+                 (the summary reports {})",
+                stale.unwrap_or(f64::NAN),
+                sc.triaxial_liquid_content().unwrap_or(f64::NAN)
+            );
+            (sc, h, Some(warning))
+        }
+        Err(e) => return Err(corrupted(e.to_string()).into()),
+    };
+    if written != hash {
+        return Err(CheckpointError::ScenarioMismatch {
+            path: path.display().to_string(),
+            expected: written,
+            found: hash.to_string(),
+        }
+        .into());
+    }
+    if let Some(w) = warning {
+        eprintln!("wetgran: warning: {w}");
+    }
+    Ok(scenario)
 }
 
 /// Which instruction-set build of the pore-network refresh the liquid stage ran (every build

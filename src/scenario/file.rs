@@ -45,9 +45,30 @@ pub struct TriaxialSpec {
     pub sigma3: f64,
     #[serde(default = "default_window")]
     pub window: [f64; 2],
-    /// Liquid content W_c of the run (0 = dry), reported with q_max.
-    #[serde(default)]
-    pub liquid_content: f64,
+    /// Obsolete: the read-out reports the liquid put in ([`Scenario::triaxial_liquid_content`]).
+    /// Still read, so that older scenario files and the scenarios embedded in older
+    /// checkpoints parse (and hash) as they did; validation refuses a value that disagrees
+    /// with the liquid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub liquid_content: Option<f64>,
+}
+
+impl Scenario {
+    /// The liquid content W_c that the triaxial read-out reports, from the liquid actually put
+    /// in: `liquid.liquid_content`, and 0 without liquid or with a liquid that puts none in.
+    /// `None` for a film-volume liquid, which has no W_c of its own: the W_c its films amount
+    /// to depends on each packing's void volume at wetting, so runs of one film volume would
+    /// not share a label (validation refuses a triaxial read-out of such a run).
+    pub fn triaxial_liquid_content(&self) -> Option<f64> {
+        match &self.liquid {
+            None => Some(0.0),
+            Some(l) => match l.liquid_content {
+                Some(w) => Some(w),
+                None if l.film_volume == 0.0 => Some(0.0),
+                None => None,
+            },
+        }
+    }
 }
 
 /// Pendular liquid settings (paper §2.2.1, brief liquid_model.md §3.1, §6 d3, §7).

@@ -425,7 +425,32 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
                 format!("must be [lo, hi] with 0 ≤ lo < hi (got {:?})", t.window),
             );
         }
-        c.non_negative("triaxial.liquid_content", t.liquid_content);
+        match sc.triaxial_liquid_content() {
+            None => c.fail(
+                "liquid.film_volume",
+                format!(
+                    "a triaxial read-out is labelled with the liquid content W_c, which a film \
+                     volume ({}) does not give (the W_c of films depends on each packing's void \
+                     volume): give liquid.liquid_content instead",
+                    sc.liquid.as_ref().map_or(0.0, |l| l.film_volume)
+                ),
+            ),
+            Some(put_in) => {
+                if let Some(w) = t.liquid_content.filter(|&w| w != put_in) {
+                    let liquid = match sc.liquid.as_ref().and_then(|l| l.liquid_content) {
+                        Some(x) => format!("liquid.liquid_content = {x}"),
+                        None => format!("the liquid put in (none: the run reports {put_in})"),
+                    };
+                    c.fail(
+                        "triaxial.liquid_content",
+                        format!(
+                            "{w} disagrees with {liquid}; drop this key (the read-out reports \
+                             the liquid put in)"
+                        ),
+                    );
+                }
+            }
+        }
         if sc.walls.box_.is_none() {
             c.fail("triaxial", "a triaxial read-out needs [walls.box]".into());
         }
