@@ -3,7 +3,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 use wetgran::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, TableGrid};
-use wetgran::step::liquid::laws::young_laplace as yl;
+use wetgran::step::liquid::laws::lian1993 as yl;
 
 /// splitmix64 in [0, 1): fixed sequence, so the error report is reproducible.
 fn uniform(state: &mut u64) -> f64 {

@@ -2,13 +2,13 @@
 use std::f64::consts::PI;
 use wetgran::cli::bridge::{compute, Args};
 use wetgran::step::liquid::laws::bridge_table::{
-    BeyondFold, BridgeLaw, BridgeTable, TableGrid, DEFAULT_THETA,
+    BeyondFold, BridgeTable, TableGrid, DEFAULT_THETA,
 };
+use wetgran::step::liquid::laws::lian1993::{self as yl, Options};
 use wetgran::step::liquid::laws::willett2000::{
     self, RadiusRule, WillettCoefficient, WillettParams,
 };
-use wetgran::step::liquid::laws::young_laplace::{self as yl, Options};
-use wetgran::step::liquid::laws::BridgeError;
+use wetgran::step::liquid::laws::{BridgeError, BridgeLaw};
 
 const TH: f64 = DEFAULT_THETA;
 

@@ -14,8 +14,8 @@
 //! * `force_willett`: Willett 2000 (c = 1.05, harmonic radius); null when S ≥ Willett's S_c.
 //! * `rupture_gap`: the Young–Laplace fold; `rupture_gap_willett`: Willett's S_c.
 use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, TableGrid, DEFAULT_THETA};
+use crate::step::liquid::laws::lian1993::{self, Options};
 use crate::step::liquid::laws::willett2000::{self, RadiusRule, WillettParams};
-use crate::step::liquid::laws::young_laplace::{self, Options};
 use anyhow::{bail, Result};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -94,7 +94,7 @@ pub fn compute(a: &Args) -> Result<Value> {
     let theta = a.theta * PI / 180.0;
     let (v, s, r) = (a.volume, a.gap, a.ratio);
     let opts = Options::default();
-    let branch = young_laplace::stable_branch(v, r, theta, &opts)?;
+    let branch = lian1993::stable_branch(v, r, theta, &opts)?;
     let fold = branch.fold.gap;
     let sc_w = willett2000::rupture_gap(v, 1.0, r, theta, RadiusRule::HarmonicMean)?;
     let f_w = if s < sc_w {
@@ -110,7 +110,7 @@ pub fn compute(a: &Args) -> Result<Value> {
     } else {
         None
     };
-    let exact = young_laplace::solve_on_branch(s, &branch, &opts)?;
+    let exact = lian1993::solve_on_branch(s, &branch, &opts)?;
     let out = match exact {
         Some(b) => json!({
             "exists": true,

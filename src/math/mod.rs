@@ -4,8 +4,10 @@
 //! FMA by rustc, so bit-portable. Transcendentals come from the `libm` crate, never from `std`
 //! (glibc chooses FMA code paths by CPU, which would make results machine-dependent), or from
 //! [`fdlibm_atan2`], a branch-free transcription of libm's `atan2` that gives its bits.
+//! [`roots`] holds the bracketed root and minimum finders the laws solve with.
 
 pub mod fdlibm_atan2;
+pub mod roots;
 
 pub type Vec3 = nalgebra::Vector3<f64>;
 

@@ -93,9 +93,9 @@ pub enum LawSpec {
 }
 
 impl LawSpec {
-    pub fn law(self) -> crate::step::liquid::laws::bridge_table::BridgeLaw {
-        use crate::step::liquid::laws::bridge_table::BridgeLaw;
+    pub fn law(self) -> crate::step::liquid::laws::BridgeLaw {
         use crate::step::liquid::laws::willett2000::WillettCoefficient;
+        use crate::step::liquid::laws::BridgeLaw;
         match self {
             LawSpec::Willett => BridgeLaw::Willett {
                 coefficient: WillettCoefficient::Willett2000,

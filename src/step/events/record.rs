@@ -8,7 +8,8 @@
 //! interpolation); Willett's closed form gives a force only, so its pressure is NaN.
 
 use crate::io::event_log::{hash_f64, Criterion, EventBuffer, Structure};
-use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeLaw, BridgeTable, DEFAULT_THETA};
+use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, DEFAULT_THETA};
+use crate::step::liquid::laws::BridgeLaw;
 use crate::world::{split_key, Bridge, Liquid, World};
 
 /// Bridges on each grain (CSR over the bridge list at the stage start) and which are alive.

@@ -1,36 +1,46 @@
-//! Tabulated exact (Young–Laplace) liquid bridge for runs, and [`BridgeLaw`], the switch between
-//! it and Willett's closed form.
+//! Tabulated exact liquid bridge: the Young–Laplace solution of [`super::lian1993`] on a grid,
+//! interpolated for runs (the run-time law [`super::BridgeLaw::ExactTable`]). An implementation
+//! of that law, not a law of its own.
 //!
-//! **Source.** Every node is a direct solve of [`super::young_laplace`] (see its `//!` block);
-//! the table is built from code, reproducibly, with no data file (the seed interpolated the
+//! **What it tabulates.** For two spheres R1 = 1 ≥ R2 = r at one contact angle θ, on the stable
+//! branch of the fixed-volume bridge from contact (S = 0) to its fold: the attractive force F
+//! (contact-line method), the suction u = −ΔP and the filling half-angles δ1, δ2 at every node
+//! (r, V, S), and the fold S_f(r, V) (the rupture gap of a volume-controlled bridge) at every
+//! (r, V). Every node is a direct solve of [`super::lian1993`] (see its `//!` block); the table
+//! is built from code, reproducibly, with no data file (the seed interpolated the
 //! Surface-Evolver tables of Semprebon et al. at θ = 5° in (R_i/R_j, V, S), which are not
 //! public; liquid_model.md §3.1 "Table construction" \[PROPOSED\]).
 //!
 //! **Units.** R1 = 1 (larger sphere), r = R2/R1 ≤ 1, γ = 1: force in γR1, ΔP in γ/R1, V in
 //! R1³, S in R1, angles in rad.
 //!
-//! **Layout and interpolation.** Nodes over (r, ln V, σ) with an explicit grid ([`TableGrid`]).
-//! At each (r, V) node the fixed-volume stable branch is traced to its fold S_f(r, V); the gap
-//! coordinate is the normalised `t = S/S_f` (the brief's S/S_c, with the exact fold in place of
-//! Willett's S_c so the table is rectangular and ends exactly at rupture), stored on a uniform
-//! grid in σ with `t = sin²(πσ/2)`: near the fold S_f − S ∝ (branch parameter)², so every
-//! quantity is smooth in σ but has a square-root singularity in t; near contact the nodes crowd
-//! where the force falls fastest. Per node we store F/F_Willett(S) (Willett's c = 1.05 form with
-//! the harmonic radius: a smooth ratio near 1), u·√V, δ1/V^¼ and δ2/V^¼ (the scalings remove
-//! the leading small-volume power laws). Lookup: 4-point Lagrange
-//! (cubic) in r, ln V and σ; S_f itself is interpolated the same way (cubic in r and ln V) to
-//! form t.
+//! **Ranges.** An explicit grid ([`TableGrid`]). The default, which the process-wide table
+//! ([`BridgeTable::default_table`]) holds: θ = 5° (the seed's angle) only; r = 0.5, 0.6, …, 1.0;
+//! V = 1e-5 … 0.1 R1³ in 29 nodes uniform in ln V; S from 0 to S_f in 21 nodes. A query
+//! outside the grid is a typed [`BridgeError::OutsideTable`]; beyond the fold, see below.
 //!
-//! **Validity.** Inside the grid only (typed [`BridgeError::OutsideTable`] otherwise). The
-//! interpolation error against direct solves is measured by `tools`/benches (`cargo bench
-//! --bench bridge`) and bounded in `tests/bridge_laws.rs`.
+//! **Layout and interpolation.** The gap coordinate is the normalised `t = S/S_f` (the brief's
+//! S/S_c, with the exact fold in place of Willett's S_c so the table is rectangular and ends
+//! exactly at rupture), stored on a uniform grid in σ with `t = sin²(πσ/2)`: near the fold
+//! S_f − S ∝ (branch parameter)², so every quantity is smooth in σ but has a square-root
+//! singularity in t; near contact the nodes crowd where the force falls fastest. Per node we
+//! store F/F_Willett(S) (Willett's c = 1.05 form with the harmonic radius: a smooth ratio near
+//! 1), u·√V, δ1/V^¼ and δ2/V^¼ (the scalings remove the leading small-volume power laws).
+//! Lookup: 4-point Lagrange (cubic) in r, ln V and σ; S_f itself is interpolated the same way
+//! (cubic in r and ln V) to form t.
+//!
+//! **Interpolation error** of the default table against direct solves at 300 points uniform in
+//! (r, ln V, S/S_f) (`cargo bench --bench bridge`, 2026-12-22, AMD EPYC VM, commit 2bd4897;
+//! the errors are machine-independent): force 4.4e-4 relative (worst near contact at the
+//! smallest volumes), ΔP 9.7e-4 relative to max(|ΔP|, 1 γ/R1), filling angles 0.011°, fold
+//! 7.8e-5 relative. `tests/bridge_laws.rs` bounds the force error by 2e-3 and the fold error by
+//! 2e-4 (40 points; 3e-3 and 2e-4 over 500 points in its ignored sweep).
 //!
 //! **Choice where the source is silent.** Between the Young–Laplace fold and a larger rupture
 //! distance (e.g. Willett's S_c, 2–3 % larger) the brief proposes to hold the fold values
 //! \[PROPOSED\]: [`BeyondFold::HoldFoldValues`] (default); [`BeyondFold::Ruptured`] reports no
 //! bridge instead.
-use super::willett2000::{self, RadiusRule, WillettCoefficient, WillettParams};
-use super::young_laplace::{self, Options};
+use super::lian1993::{self, Options};
 use super::{check_gap, check_ratio, check_theta, check_volume, BridgeError};
 use crate::math::{asin, cos, exp, ln, sin};
 use std::f64::consts::PI;
@@ -45,7 +55,7 @@ pub struct TableGrid {
     pub v_min: f64,
     pub v_max: f64,
     pub n_volume: usize,
-    /// Number of nodes in σ = 1 − √(1 − S/S_f) over [0, 1].
+    /// Number of nodes in σ over [0, 1], where S/S_f = sin²(πσ/2).
     pub n_sigma: usize,
     /// Contact angle (rad).
     pub theta: f64,
@@ -176,7 +186,7 @@ impl BridgeTable {
         for &r in &grid.ratios {
             for &lv in &ln_v {
                 let v = exp(lv);
-                let branch = young_laplace::stable_branch(v, r, grid.theta, &grid.options)?;
+                let branch = lian1993::stable_branch(v, r, grid.theta, &grid.options)?;
                 let sf = branch.fold.gap;
                 fold.push(sf);
                 let sv = v.sqrt();
@@ -189,7 +199,7 @@ impl BridgeTable {
                         branch.fold.shot
                     } else {
                         let s = sf * t_of_sigma(sigma);
-                        young_laplace::shot_on_branch(s, &branch, &grid.options)?
+                        lian1993::shot_on_branch(s, &branch, &grid.options)?
                             .ok_or(BridgeError::NoConvergence("table node beyond fold"))?
                     };
                     values.extend_from_slice(&[
@@ -339,135 +349,4 @@ impl BridgeTable {
             beyond_fold,
         }))
     }
-}
-
-/// Which capillary-bridge law a scenario uses.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum BridgeLaw {
-    /// Willett et al. 2000 closed form (harmonic-mean radius for unequal spheres) with Willett's
-    /// rupture distance S_c.
-    Willett { coefficient: WillettCoefficient },
-    /// Exact Young–Laplace bridge from the tabulated solution, rupture at the fold.
-    ExactTable,
-}
-
-impl Default for BridgeLaw {
-    fn default() -> Self {
-        BridgeLaw::Willett {
-            coefficient: WillettCoefficient::Willett2000,
-        }
-    }
-}
-
-impl BridgeLaw {
-    /// Attractive force (γR1) at gap `s`, volume `v`, ratio r = R2/R1 ≤ 1, contact angle θ (rad),
-    /// in units R1 = γ = 1. No rupture test here: compare `s` with [`BridgeLaw::rupture_gap`].
-    /// `ExactTable` uses the process-wide default table (θ = 5°) and holds fold values beyond
-    /// the fold; other θ need [`BridgeLaw::force_with_table`].
-    pub fn force(&self, s: f64, v: f64, r: f64, theta: f64) -> Result<f64, BridgeError> {
-        match self {
-            BridgeLaw::Willett { .. } => self.force_with_table(None, s, v, r, theta),
-            BridgeLaw::ExactTable => {
-                self.force_with_table(Some(BridgeTable::default_table()?), s, v, r, theta)
-            }
-        }
-    }
-
-    /// As [`BridgeLaw::force`] with an explicit table (its θ must equal `theta`).
-    pub fn force_with_table(
-        &self,
-        table: Option<&BridgeTable>,
-        s: f64,
-        v: f64,
-        r: f64,
-        theta: f64,
-    ) -> Result<f64, BridgeError> {
-        check_ratio(r)?;
-        match *self {
-            BridgeLaw::Willett { coefficient } => willett2000::force(
-                s,
-                v,
-                1.0,
-                r,
-                theta,
-                1.0,
-                WillettParams {
-                    coefficient,
-                    radius_rule: RadiusRule::HarmonicMean,
-                },
-            ),
-            BridgeLaw::ExactTable => {
-                let t = table_for(table, theta)?;
-                Ok(t.lookup(s, v, r, BeyondFold::HoldFoldValues)?
-                    .map(|b| b.force)
-                    .unwrap_or(0.0))
-            }
-        }
-    }
-
-    /// Rupture gap (R1): Willett's S_c, or the (interpolated) Young–Laplace fold.
-    pub fn rupture_gap(&self, v: f64, r: f64, theta: f64) -> Result<f64, BridgeError> {
-        match self {
-            BridgeLaw::Willett { .. } => {
-                check_ratio(r)?;
-                willett2000::rupture_gap(v, 1.0, r, theta, RadiusRule::HarmonicMean)
-            }
-            BridgeLaw::ExactTable => {
-                table_for(Some(BridgeTable::default_table()?), theta)?.rupture_gap(v, r)
-            }
-        }
-    }
-
-    /// Force between spheres of any radii `ra`, `rb` (same length unit as `s`, volume in that
-    /// unit cubed), surface tension `gamma`: scales to R1 = max(ra, rb) = 1 and back.
-    pub fn force_between(
-        &self,
-        s: f64,
-        v: f64,
-        ra: f64,
-        rb: f64,
-        theta: f64,
-        gamma: f64,
-    ) -> Result<f64, BridgeError> {
-        for x in [ra, rb] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(BridgeError::InvalidRadius(x));
-            }
-        }
-        let r1 = ra.max(rb);
-        let f = self.force(s / r1, v / (r1 * r1 * r1), ra.min(rb) / r1, theta)?;
-        Ok(f * gamma * r1)
-    }
-
-    /// Rupture gap between spheres of radii `ra`, `rb` (their length unit).
-    pub fn rupture_gap_between(
-        &self,
-        v: f64,
-        ra: f64,
-        rb: f64,
-        theta: f64,
-    ) -> Result<f64, BridgeError> {
-        for x in [ra, rb] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(BridgeError::InvalidRadius(x));
-            }
-        }
-        let r1 = ra.max(rb);
-        Ok(r1 * self.rupture_gap(v / (r1 * r1 * r1), ra.min(rb) / r1, theta)?)
-    }
-}
-
-fn table_for(table: Option<&BridgeTable>, theta: f64) -> Result<&BridgeTable, BridgeError> {
-    check_theta(theta)?;
-    let t = table.ok_or(BridgeError::OutOfDomain("no table given"))?;
-    let tt = t.grid.theta;
-    if (theta - tt).abs() > 1e-12 {
-        return Err(BridgeError::OutsideTable {
-            what: "contact angle (rad)",
-            value: theta,
-            lo: tt,
-            hi: tt,
-        });
-    }
-    Ok(t)
 }

@@ -1,12 +1,18 @@
 //! Physical laws of the liquid phase, one file per source.
 //!
-//! The two-sphere capillary bridge has two laws, picked by [`bridge_table::BridgeLaw`]:
-//! Willett et al. 2000's closed form ([`willett2000`]) and the exact axisymmetric Young–Laplace
-//! bridge ([`young_laplace`]), tabulated for runs ([`bridge_table`]). [`BridgeError`] is their
-//! common error type, so that bad input is a typed error and never a panic.
+//! The two-sphere capillary bridge has two laws, picked by [`BridgeLaw`]: Willett et al. 2000's
+//! closed form ([`willett2000`]) and the exact axisymmetric Young–Laplace bridge after Lian,
+//! Thornton & Adams 1993 ([`lian1993`]), tabulated for runs ([`bridge_table`]). [`BridgeError`]
+//! is their common error type, so that bad input is a typed error and never a panic. The
+//! root and minimum finders the exact law solves with are general numerics
+//! ([`crate::math::roots`]).
 pub mod bridge_table;
+pub mod lian1993;
 pub mod willett2000;
-pub mod young_laplace;
+
+use crate::math::roots::RootError;
+use bridge_table::{BeyondFold, BridgeTable};
+use willett2000::{RadiusRule, WillettCoefficient, WillettParams};
 
 /// Why a bridge quantity could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -35,6 +41,143 @@ pub enum BridgeError {
         lo: f64,
         hi: f64,
     },
+}
+
+impl From<RootError> for BridgeError {
+    fn from(e: RootError) -> Self {
+        BridgeError::NoConvergence(e.message())
+    }
+}
+
+/// Which capillary-bridge law a scenario uses.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum BridgeLaw {
+    /// Willett et al. 2000 closed form (harmonic-mean radius for unequal spheres) with Willett's
+    /// rupture distance S_c.
+    Willett { coefficient: WillettCoefficient },
+    /// Exact Young–Laplace bridge from the tabulated solution, rupture at the fold.
+    ExactTable,
+}
+
+impl Default for BridgeLaw {
+    fn default() -> Self {
+        BridgeLaw::Willett {
+            coefficient: WillettCoefficient::Willett2000,
+        }
+    }
+}
+
+impl BridgeLaw {
+    /// Attractive force (γR1) at gap `s`, volume `v`, ratio r = R2/R1 ≤ 1, contact angle θ (rad),
+    /// in units R1 = γ = 1. No rupture test here: compare `s` with [`BridgeLaw::rupture_gap`].
+    /// `ExactTable` uses the process-wide default table (θ = 5°) and holds fold values beyond
+    /// the fold; other θ need [`BridgeLaw::force_with_table`].
+    pub fn force(&self, s: f64, v: f64, r: f64, theta: f64) -> Result<f64, BridgeError> {
+        match self {
+            BridgeLaw::Willett { .. } => self.force_with_table(None, s, v, r, theta),
+            BridgeLaw::ExactTable => {
+                self.force_with_table(Some(BridgeTable::default_table()?), s, v, r, theta)
+            }
+        }
+    }
+
+    /// As [`BridgeLaw::force`] with an explicit table (its θ must equal `theta`).
+    pub fn force_with_table(
+        &self,
+        table: Option<&BridgeTable>,
+        s: f64,
+        v: f64,
+        r: f64,
+        theta: f64,
+    ) -> Result<f64, BridgeError> {
+        check_ratio(r)?;
+        match *self {
+            BridgeLaw::Willett { coefficient } => willett2000::force(
+                s,
+                v,
+                1.0,
+                r,
+                theta,
+                1.0,
+                WillettParams {
+                    coefficient,
+                    radius_rule: RadiusRule::HarmonicMean,
+                },
+            ),
+            BridgeLaw::ExactTable => {
+                let t = table_for(table, theta)?;
+                Ok(t.lookup(s, v, r, BeyondFold::HoldFoldValues)?
+                    .map(|b| b.force)
+                    .unwrap_or(0.0))
+            }
+        }
+    }
+
+    /// Rupture gap (R1): Willett's S_c, or the (interpolated) Young–Laplace fold.
+    pub fn rupture_gap(&self, v: f64, r: f64, theta: f64) -> Result<f64, BridgeError> {
+        match self {
+            BridgeLaw::Willett { .. } => {
+                check_ratio(r)?;
+                willett2000::rupture_gap(v, 1.0, r, theta, RadiusRule::HarmonicMean)
+            }
+            BridgeLaw::ExactTable => {
+                table_for(Some(BridgeTable::default_table()?), theta)?.rupture_gap(v, r)
+            }
+        }
+    }
+
+    /// Force between spheres of any radii `ra`, `rb` (same length unit as `s`, volume in that
+    /// unit cubed), surface tension `gamma`: scales to R1 = max(ra, rb) = 1 and back.
+    pub fn force_between(
+        &self,
+        s: f64,
+        v: f64,
+        ra: f64,
+        rb: f64,
+        theta: f64,
+        gamma: f64,
+    ) -> Result<f64, BridgeError> {
+        for x in [ra, rb] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(BridgeError::InvalidRadius(x));
+            }
+        }
+        let r1 = ra.max(rb);
+        let f = self.force(s / r1, v / (r1 * r1 * r1), ra.min(rb) / r1, theta)?;
+        Ok(f * gamma * r1)
+    }
+
+    /// Rupture gap between spheres of radii `ra`, `rb` (their length unit).
+    pub fn rupture_gap_between(
+        &self,
+        v: f64,
+        ra: f64,
+        rb: f64,
+        theta: f64,
+    ) -> Result<f64, BridgeError> {
+        for x in [ra, rb] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(BridgeError::InvalidRadius(x));
+            }
+        }
+        let r1 = ra.max(rb);
+        Ok(r1 * self.rupture_gap(v / (r1 * r1 * r1), ra.min(rb) / r1, theta)?)
+    }
+}
+
+fn table_for(table: Option<&BridgeTable>, theta: f64) -> Result<&BridgeTable, BridgeError> {
+    check_theta(theta)?;
+    let t = table.ok_or(BridgeError::OutOfDomain("no table given"))?;
+    let tt = t.grid().theta;
+    if (theta - tt).abs() > 1e-12 {
+        return Err(BridgeError::OutsideTable {
+            what: "contact angle (rad)",
+            value: theta,
+            lo: tt,
+            hi: tt,
+        });
+    }
+    Ok(t)
 }
 
 /// Checks the common arguments of every bridge law (lengths in units of R1, angles in rad).

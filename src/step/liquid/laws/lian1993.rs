@@ -1,12 +1,15 @@
-//! Exact axisymmetric Young–Laplace liquid bridge between two spheres (no gravity).
+//! Lian, Thornton & Adams 1993: the exact axisymmetric Young–Laplace liquid bridge between two
+//! spheres (no gravity), by shooting.
 //!
-//! **Source.** The Young–Laplace equation ΔP = γ(1/R₁ + 1/R₂) for an axisymmetric meniscus, as
-//! solved for two rigid spheres by Lian, Thornton & Adams (J. Colloid Interface Sci. 161, 138,
-//! 1993) and in YADE `examples/capillaryLaplaceYoung/solveLiqBridge.py`; set-up (boundary
-//! conditions, volume, two force methods, rupture at the fold) as in
-//! `shared/physics/liquid_model.md` §3.1. It replaces the seed's Surface-Evolver tables of
-//! Semprebon et al., which are not public: for two spheres without gravity the bridge is
-//! axisymmetric, so this solution is the exact equivalent.
+//! **Source.** G. Lian, C. Thornton, M. J. Adams, "A theoretical study of the liquid bridge
+//! forces between two rigid spherical bodies", J. Colloid Interface Sci. 161, 138 (1993): the
+//! Young–Laplace equation ΔP = γ(1/R₁ + 1/R₂) for an axisymmetric meniscus between two rigid
+//! spheres, integrated from one contact line; also coded in YADE
+//! `examples/capillaryLaplaceYoung/solveLiqBridge.py`. Set-up (boundary conditions, volume, two
+//! force methods, rupture at the fold) as in `shared/physics/liquid_model.md` §3.1. It replaces
+//! the seed's Surface-Evolver tables of Semprebon et al., which are not public: for two spheres
+//! without gravity the bridge is axisymmetric, so this solution is the exact equivalent. Runs
+//! read it through the table of [`super::bridge_table`].
 //!
 //! **Units and frame.** Larger sphere R1 = 1, smaller R2 = r ≤ 1, γ = 1: pressures in γ/R1,
 //! volumes in R1³, lengths in R1, forces in γR1. Sphere 1 is centred at z = 0, sphere 2 at
@@ -45,7 +48,8 @@
 //! rises again towards rupture; u has a maximum near S = 0), so it is followed by pseudo-arclength
 //! continuation from the contact (S = 0) solution, which is found by nested bracketed 1D solves
 //! (u for S = 0 at fixed δ1; δ1 for V). The fold is refined by Brent maximisation of S on a local
-//! chart; a requested S by a Brent root between the two branch points around it. A final
+//! chart; a requested S by a Brent root between the two branch points around it (both finders:
+//! [`crate::math::roots`]). A final
 //! convergence check re-shoots the solution with twice the steps.
 //!
 //! **Branch choice (the source does not say).** At fixed V, S rises from 0 along the branch to a
@@ -54,10 +58,14 @@
 //! volume-controlled bridge: no solution exists for S > S_fold.
 //!
 //! **Validity.** Filling angles below 90° − θ, a profile that stays a graph ρ(z) (cos ψ > 0, no
-//! re-entrant nodoid) and meets sphere 2 below its equator (δ2 < 90°). Checked for V from 1e-5 to
-//! 0.3 R1³, r from 0.5 to 1 and θ from 0 to 30° (tests, `tools`); outside, typed errors
-//! ([`BridgeError::OutOfDomain`], [`BridgeError::NoConvergence`]), never panics.
+//! re-entrant nodoid) and meets sphere 2 below its equator (δ2 < 90°). Outside, typed errors
+//! ([`BridgeError::OutOfDomain`], [`BridgeError::NoConvergence`]), never panics. Branches traced
+//! to the fold (2026-12-22, commit 2bd4897) for V = 1e-5 … 0.3 R1³ with r = 0.75 … 1 and
+//! θ = 0 … 25°, and θ up to 30° for r ≤ 0.99; at r = 0.5 up to V = 0.1 only (at V ≳ 0.15 the
+//! liquid reaches sphere 2's equator). Equal spheres (r = 1) at θ ≳ 28° fail with `OutOfDomain`
+//! although r = 0.99 solves there: a gap of the shooting, not a physical limit.
 use super::{check_gap, check_ratio, check_theta, check_volume, BridgeError};
+use crate::math::roots::{brent_min, brent_root};
 use crate::math::{atan2, cos, sin};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -645,184 +653,6 @@ pub fn stable_branch(
 /// Rupture gap (the fold) of a bridge of volume `v` between spheres 1 and r, contact angle θ.
 pub fn rupture_gap(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Fold, BridgeError> {
     stable_branch(v, r, theta, opts).map(|b| b.fold)
-}
-
-/// Brent's root finder (zeroin) on a bracket [a, b] with f(a)·f(b) ≤ 0. Deterministic.
-pub(crate) fn brent_root<F>(
-    mut f: F,
-    a: f64,
-    b: f64,
-    fa: f64,
-    fb: f64,
-    xtol: f64,
-    maxit: u32,
-) -> Result<f64, BridgeError>
-where
-    F: FnMut(f64) -> Result<f64, BridgeError>,
-{
-    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
-    if fa == 0.0 {
-        return Ok(a);
-    }
-    if fb == 0.0 {
-        return Ok(b);
-    }
-    if (fa > 0.0) == (fb > 0.0) {
-        return Err(BridgeError::NoConvergence("root not bracketed"));
-    }
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..maxit {
-        if (fb > 0.0) == (fc > 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
-        let m = 0.5 * (c - b);
-        if m.abs() <= tol || fb == 0.0 {
-            return Ok(b);
-        }
-        if e.abs() >= tol && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * m * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = m;
-                e = m;
-            }
-        } else {
-            d = m;
-            e = m;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol {
-            d
-        } else if m > 0.0 {
-            tol
-        } else {
-            -tol
-        };
-        fb = f(b)?;
-    }
-    Err(BridgeError::NoConvergence("root iteration limit"))
-}
-
-/// Brent's minimiser on [a, b] (golden section with parabolic steps). Returns (x, f(x)).
-pub(crate) fn brent_min<F>(
-    mut f: F,
-    a: f64,
-    b: f64,
-    xtol: f64,
-    maxit: u32,
-) -> Result<(f64, f64), BridgeError>
-where
-    F: FnMut(f64) -> Result<f64, BridgeError>,
-{
-    const CG: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
-    let (mut a, mut b) = (a.min(b), a.max(b));
-    let mut x = a + CG * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = f(x)?;
-    let (mut fw, mut fv) = (fx, fx);
-    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
-    for _ in 0..maxit {
-        let xm = 0.5 * (a + b);
-        let tol1 = xtol + 1e-12 * x.abs();
-        let tol2 = 2.0 * tol1;
-        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
-            return Ok((x, fx));
-        }
-        let mut golden = true;
-        if e.abs() > tol1 {
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            } else {
-                q = -q;
-            }
-            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
-                e = d;
-                d = p / q;
-                let uu = x + d;
-                if uu - a < tol2 || b - uu < tol2 {
-                    d = if xm >= x { tol1 } else { -tol1 };
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x >= xm { a - x } else { b - x };
-            d = CG * e;
-        }
-        let uu = if d.abs() >= tol1 {
-            x + d
-        } else if d > 0.0 {
-            x + tol1
-        } else {
-            x - tol1
-        };
-        let fu = f(uu)?;
-        if fu <= fx {
-            if uu >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            v = w;
-            fv = fw;
-            w = x;
-            fw = fx;
-            x = uu;
-            fx = fu;
-        } else {
-            if uu < x {
-                a = uu;
-            } else {
-                b = uu;
-            }
-            if fu <= fw || w == x {
-                v = w;
-                fv = fw;
-                w = uu;
-                fw = fu;
-            } else if fu <= fv || v == x || v == w {
-                v = uu;
-                fv = fu;
-            }
-        }
-    }
-    Err(BridgeError::NoConvergence("minimiser iteration limit"))
 }
 
 /// A solved bridge on the stable branch.
