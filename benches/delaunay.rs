@@ -47,58 +47,17 @@
 //! the same with unequal radii, `unequal-refresh5k` once) and `build5k-perf`
 //! builds it (shuffled ids) 300 times.
 
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
 use wetgran::geometry::delaunay::Triangulation;
 use wetgran::geometry::pore::{PoreNetwork, RefreshIsa, WallExclusion, WallPlane};
-
-fn unif(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
-}
+use wetgran::geometry::samples::{self, jittered_fcc_points, uniform as unif};
 
 /// `n` centres of radius-1 spheres at solid fraction `phi` (≤ 0.74), seeded.
 fn lattice(n: usize, phi: f64, seed: u64, shuffle: bool) -> Vec<[f64; 3]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let s = libm::cbrt(0.740_480_489_693_061 / phi);
-    let a = 2.0 * 2f64.sqrt() * s; // cubic FCC cell edge: nearest neighbours at 2s
-    let m = libm::ceil(libm::cbrt(n as f64 / 4.0)) as usize;
-    let basis = [
-        [0.0, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-    ];
-    let half = (s - 1.0) / 3f64.sqrt();
-    let mut pts = Vec::with_capacity(4 * m * m * m);
-    for i in 0..m {
-        for j in 0..m {
-            for k in 0..m {
-                for b in &basis {
-                    let mut jit = || (2.0 * unif(&mut rng) - 1.0) * half;
-                    pts.push([
-                        (i as f64 + b[0]) * a + jit(),
-                        (j as f64 + b[1]) * a + jit(),
-                        (k as f64 + b[2]) * a + jit(),
-                    ]);
-                }
-            }
-        }
-    }
-    pts.truncate(n);
-    if shuffle {
-        shuffled(&mut pts, &mut rng);
-    }
-    pts
-}
-
-/// Fisher–Yates with the given stream.
-fn shuffled<T>(v: &mut [T], rng: &mut ChaCha8Rng) {
-    for i in (1..v.len()).rev() {
-        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
-        v.swap(i, j);
-    }
+    jittered_fcc_points(n, phi, seed, shuffle)
 }
 
 /// Centres and radii of a packing file in `tests/data`.
@@ -137,7 +96,7 @@ fn cd_packing(n: usize, shuffle: bool) -> Vec<[f64; 3]> {
         assert_eq!(n, pts.len());
     }
     if shuffle {
-        shuffled(&mut pts, &mut ChaCha8Rng::seed_from_u64(42));
+        samples::shuffle(&mut pts, &mut ChaCha8Rng::seed_from_u64(42));
     }
     pts
 }

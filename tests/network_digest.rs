@@ -5,12 +5,13 @@
 //! with the code as of commit c6bfea4 (before the delaunay-perf optimisations), in the same
 //! session that made those optimisations.
 
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use wetgran::geometry::delaunay::Triangulation;
 use wetgran::geometry::pore::{
     PoreError, PoreNetwork, RefreshIsa, WallExclusion, WallPlane, FACE_NON_DELAUNAY,
 };
+use wetgran::geometry::samples::{jittered_fcc_points, uniform as unif};
 
 /// FNV-1a over 64-bit words: simple, stable across platforms and Rust versions.
 struct Fnv(u64);
@@ -42,44 +43,9 @@ impl Fnv {
     }
 }
 
-fn unif(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
-}
-
 /// The benchmark's packing: jittered dilated FCC (φ = 0.55), ids shuffled.
 fn packing(n: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let s = libm::cbrt(0.740_480_489_693_061 / 0.55);
-    let a = 2.0 * 2f64.sqrt() * s;
-    let m = libm::ceil(libm::cbrt(n as f64 / 4.0)) as usize;
-    let basis = [
-        [0.0, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-    ];
-    let half = (s - 1.0) / 3f64.sqrt();
-    let mut pts = Vec::new();
-    for i in 0..m {
-        for j in 0..m {
-            for k in 0..m {
-                for b in &basis {
-                    let mut jit = || (2.0 * unif(&mut rng) - 1.0) * half;
-                    pts.push([
-                        (i as f64 + b[0]) * a + jit(),
-                        (j as f64 + b[1]) * a + jit(),
-                        (k as f64 + b[2]) * a + jit(),
-                    ]);
-                }
-            }
-        }
-    }
-    pts.truncate(n);
-    for i in (1..pts.len()).rev() {
-        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
-        pts.swap(i, j);
-    }
-    pts
+    jittered_fcc_points(n, 0.55, seed, true)
 }
 
 fn topo_digest(t: &Triangulation, h: &mut Fnv) {

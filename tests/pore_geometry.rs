@@ -4,7 +4,7 @@
 // Index loops over parallel arrays read more clearly than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use wetgran::geometry::delaunay::LOCAL_EDGES;
@@ -12,6 +12,7 @@ use wetgran::geometry::pore::{
     formulas, PoreNetwork, WallExclusion, WallPlane, CELL_CLAMPED, CELL_INVERTED,
     CELL_POKE_THROUGH, FACE_NON_DELAUNAY, FACE_POKE_THROUGH,
 };
+use wetgran::geometry::samples::{jittered_fcc, uniform as unif};
 use wetgran::math::Vec3;
 
 mod common;
@@ -20,38 +21,9 @@ mod common;
 #[global_allocator]
 static GLOBAL: common::Counting = common::Counting;
 
-fn unif(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
-}
-
 /// Radius-1 spheres on a dilated FCC lattice (solid fraction `phi`), jittered without overlap.
 fn packing(m: usize, phi: f64, seed: u64) -> Vec<[f64; 3]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let s = libm::cbrt(0.740_480_489_693_061 / phi);
-    let a = 2.0 * 2f64.sqrt() * s;
-    let half = (s - 1.0) / 3f64.sqrt();
-    let basis = [
-        [0.0, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-    ];
-    let mut pts = Vec::new();
-    for i in 0..m {
-        for j in 0..m {
-            for k in 0..m {
-                for b in &basis {
-                    let mut jit = || (2.0 * unif(&mut rng) - 1.0) * half;
-                    pts.push([
-                        (i as f64 + b[0]) * a + jit(),
-                        (j as f64 + b[1]) * a + jit(),
-                        (k as f64 + b[2]) * a + jit(),
-                    ]);
-                }
-            }
-        }
-    }
-    pts
+    jittered_fcc(m, phi, &mut ChaCha8Rng::seed_from_u64(seed))
 }
 
 fn v3(p: [f64; 3]) -> Vec3 {

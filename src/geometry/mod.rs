@@ -2,3 +2,5 @@
 pub mod broad_phase;
 pub mod delaunay;
 pub mod pore;
+#[doc(hidden)]
+pub mod samples;
