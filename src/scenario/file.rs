@@ -246,6 +246,118 @@ pub enum ParticlesSpec {
     List { grains: Vec<GrainSpec> },
 }
 
+/// `count` grains with radii uniform in radius·(1 ± radius_spread) and centres in the box
+/// [min, max]: what the random kinds (`random`, `dense`) share.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GrainRegion {
+    pub count: u32,
+    pub radius: f64,
+    pub radius_spread: f64,
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl GrainRegion {
+    /// The largest radius a grain can draw.
+    pub fn max_radius(&self) -> f64 {
+        self.radius * (1.0 + self.radius_spread)
+    }
+    /// A radius from one uniform number `u` in [0, 1).
+    pub fn radius_at(&self, u: f64) -> f64 {
+        self.radius * (1.0 + self.radius_spread * (2.0 * u - 1.0))
+    }
+}
+
+/// How a random kind fills its [`GrainRegion`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RegionFill {
+    Random {
+        max_speed: f64,
+    },
+    Dense {
+        overlap_tolerance: f64,
+        max_iterations: u32,
+    },
+}
+
+/// A [`ParticlesSpec`] taken apart once, with the random kinds' shared fields in one
+/// [`GrainRegion`]: building and validation both read this view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParticlesView<'a> {
+    Region(GrainRegion, RegionFill),
+    Lattice(LatticeGrains),
+    List(&'a [GrainSpec]),
+}
+
+/// The fields of the `lattice` kind (see [`ParticlesSpec::Lattice`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LatticeGrains {
+    pub n: [u32; 3],
+    pub radius: f64,
+    pub spacing: f64,
+    pub origin: [f64; 3],
+    pub jitter: f64,
+}
+
+impl ParticlesSpec {
+    pub fn view(&self) -> ParticlesView<'_> {
+        match *self {
+            ParticlesSpec::Random {
+                count,
+                radius,
+                radius_spread,
+                min,
+                max,
+                max_speed,
+            } => ParticlesView::Region(
+                GrainRegion {
+                    count,
+                    radius,
+                    radius_spread,
+                    min,
+                    max,
+                },
+                RegionFill::Random { max_speed },
+            ),
+            ParticlesSpec::Dense {
+                count,
+                radius,
+                radius_spread,
+                min,
+                max,
+                overlap_tolerance,
+                max_iterations,
+            } => ParticlesView::Region(
+                GrainRegion {
+                    count,
+                    radius,
+                    radius_spread,
+                    min,
+                    max,
+                },
+                RegionFill::Dense {
+                    overlap_tolerance,
+                    max_iterations,
+                },
+            ),
+            ParticlesSpec::Lattice {
+                n,
+                radius,
+                spacing,
+                origin,
+                jitter,
+            } => ParticlesView::Lattice(LatticeGrains {
+                n,
+                radius,
+                spacing,
+                origin,
+                jitter,
+            }),
+            ParticlesSpec::List { ref grains } => ParticlesView::List(grains),
+        }
+    }
+}
+
 fn default_overlap_tolerance() -> f64 {
     1e-6
 }

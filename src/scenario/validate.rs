@@ -48,22 +48,15 @@ impl Checker<'_> {
         }
     }
     /// Count, radius, spread and region of the generated kinds (random, dense).
-    fn grains_in_region(
-        &mut self,
-        count: u32,
-        radius: f64,
-        spread: f64,
-        min: [f64; 3],
-        max: [f64; 3],
-    ) {
-        if count == 0 {
+    fn grains_in_region(&mut self, g: &GrainRegion) {
+        if g.count == 0 {
             self.fail("particles.count", "must be ≥ 1".into());
         }
-        self.positive("particles.radius", radius);
-        if !(0.0..1.0).contains(&spread) {
+        self.positive("particles.radius", g.radius);
+        if !(0.0..1.0).contains(&g.radius_spread) {
             self.fail("particles.radius_spread", "must lie in [0, 1)".into());
         }
-        self.region("particles", min, max);
+        self.region("particles", g.min, g.max);
     }
     fn region(&mut self, key: &str, min: [f64; 3], max: [f64; 3]) {
         self.finite3(&format!("{key}.min"), min);
@@ -214,58 +207,43 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
         wall_names.push(p.name.clone());
     }
 
-    match &sc.particles {
-        ParticlesSpec::Random {
-            count,
-            radius,
-            radius_spread,
-            min,
-            max,
-            max_speed,
-        } => {
-            c.grains_in_region(*count, *radius, *radius_spread, *min, *max);
-            c.non_negative("particles.max_speed", *max_speed);
-        }
-        ParticlesSpec::Dense {
-            count,
-            radius,
-            radius_spread,
-            min,
-            max,
-            overlap_tolerance,
-            max_iterations,
-        } => {
-            c.grains_in_region(*count, *radius, *radius_spread, *min, *max);
-            c.positive("particles.overlap_tolerance", *overlap_tolerance);
-            if *max_iterations == 0 {
-                c.fail("particles.max_iterations", "must be ≥ 1".into());
+    match sc.particles.view() {
+        ParticlesView::Region(g, fill) => {
+            c.grains_in_region(&g);
+            match fill {
+                RegionFill::Random { max_speed } => {
+                    c.non_negative("particles.max_speed", max_speed);
+                }
+                RegionFill::Dense {
+                    overlap_tolerance,
+                    max_iterations,
+                } => {
+                    c.positive("particles.overlap_tolerance", overlap_tolerance);
+                    if max_iterations == 0 {
+                        c.fail("particles.max_iterations", "must be ≥ 1".into());
+                    }
+                }
             }
         }
-        ParticlesSpec::Lattice {
-            n,
-            radius,
-            spacing,
-            origin,
-            jitter,
-        } => {
-            if n.contains(&0) {
+        ParticlesView::Lattice(l) => {
+            if l.n.contains(&0) {
                 c.fail(
                     "particles.n",
-                    format!("every count must be ≥ 1 (got {n:?})"),
+                    format!("every count must be ≥ 1 (got {:?})", l.n),
                 );
             }
-            c.positive("particles.radius", *radius);
-            c.positive("particles.spacing", *spacing);
-            c.finite3("particles.origin", *origin);
-            c.non_negative("particles.jitter", *jitter);
-            if spacing.is_finite() && *spacing - 2.0 * jitter * 3f64.sqrt() < 2.0 * radius {
+            c.positive("particles.radius", l.radius);
+            c.positive("particles.spacing", l.spacing);
+            c.finite3("particles.origin", l.origin);
+            c.non_negative("particles.jitter", l.jitter);
+            if l.spacing.is_finite() && l.spacing - 2.0 * l.jitter * 3f64.sqrt() < 2.0 * l.radius {
                 c.fail(
                     "particles.spacing",
                     "spheres would overlap: need spacing − 2√3·jitter ≥ 2·radius".into(),
                 );
             }
         }
-        ParticlesSpec::List { grains } => {
+        ParticlesView::List(grains) => {
             if grains.is_empty() {
                 c.fail("particles.grains", "must hold at least one grain".into());
             }
