@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use wetgran::io::checkpoint;
-use wetgran::run::{RunOptions, Runner};
+use wetgran::run::{RunOptions, RunOutcome, Runner};
 use wetgran::scenario::Scenario;
 
 #[derive(Parser)]
@@ -23,14 +23,8 @@ enum Command {
     /// Run a scenario into a run folder (summary.json, series.csv, checkpoints/).
     Run {
         scenario: PathBuf,
-        #[arg(long)]
-        out: PathBuf,
-        /// Stop after this step even if phases remain.
-        #[arg(long)]
-        until_step: Option<u64>,
-        /// No progress output.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        flags: RunFlags,
         /// Start from the grains and walls of a prepared packing (a checkpoint) instead of
         /// generating them; the scenario's phases then run on it.
         #[arg(long)]
@@ -39,10 +33,6 @@ enum Command {
         /// without running them), e.g. `--start-phase shear` on a prepared packing.
         #[arg(long, requires = "from")]
         start_phase: Option<String>,
-        /// Threads of the contact sweep (needs solver.order = "coloured"; same bits for any
-        /// count).
-        #[arg(long, default_value_t = 1)]
-        threads: u32,
         /// Override a scenario value, e.g. `--set seed=2017 --set solver.tolerance=1e-4
         /// --set phases.shear.stop.axial_strain=0.02` (repeatable; checked like the file).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -51,15 +41,8 @@ enum Command {
     /// Continue a run from a checkpoint.
     Resume {
         checkpoint: PathBuf,
-        #[arg(long)]
-        out: PathBuf,
-        #[arg(long)]
-        until_step: Option<u64>,
-        #[arg(long)]
-        quiet: bool,
-        /// Threads of the contact sweep (as for `run`).
-        #[arg(long, default_value_t = 1)]
-        threads: u32,
+        #[command(flatten)]
+        flags: RunFlags,
     },
     /// Print a checkpoint's world digest (last line) after verifying it.
     Digest { file: PathBuf },
@@ -79,6 +62,37 @@ enum Command {
     Replay(wetgran::cli::replay::Args),
     /// Morphogenesis of a liquid structure through its lineage (CSV or JSON).
     History(wetgran::cli::history::Args),
+}
+
+/// The flags `run` and `resume` share.
+#[derive(clap::Args)]
+struct RunFlags {
+    #[arg(long)]
+    out: PathBuf,
+    /// Stop after this step even if phases remain.
+    #[arg(long)]
+    until_step: Option<u64>,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+    /// Threads of the contact sweep (needs solver.order = "coloured"; same bits for any
+    /// count).
+    #[arg(long, default_value_t = 1)]
+    threads: u32,
+}
+
+impl RunFlags {
+    /// Sets the threads and runs `r` to the end or to `--until-step`; returns the step it
+    /// started from and what the run did.
+    fn drive(&self, r: &mut Runner) -> anyhow::Result<(u64, RunOutcome)> {
+        r.set_threads(self.threads)?;
+        let from = r.world.clock.step;
+        let o = r.run(&RunOptions {
+            until_step: self.until_step,
+            progress: !self.quiet,
+        })?;
+        Ok((from, o))
+    }
 }
 
 fn main() -> ExitCode {
@@ -111,25 +125,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run {
             scenario,
-            out,
-            until_step,
-            quiet,
+            flags,
             from,
             start_phase,
-            threads,
             set,
         } => {
             let sc = Scenario::load_with_overrides(&scenario, &set)?;
+            let out = &flags.out;
             let mut r = match from {
-                Some(ck) => Runner::from_packing(sc, &ck, &out, start_phase.as_deref())?,
-                None => Runner::new(sc, &out)?,
+                Some(ck) => Runner::from_packing(sc, &ck, out, start_phase.as_deref())?,
+                None => Runner::new(sc, out)?,
             };
-            r.set_threads(threads)?;
-            let from = r.world.clock.step;
-            let o = r.run(&RunOptions {
-                until_step,
-                progress: !quiet,
-            })?;
+            let (from, o) = flags.drive(&mut r)?;
             wetgran::outln!(
                 "{} steps to step {} ({}); digest {}; outputs in {}",
                 o.final_step - from,
@@ -139,20 +146,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 out.display()
             );
         }
-        Command::Resume {
-            checkpoint,
-            out,
-            until_step,
-            quiet,
-            threads,
-        } => {
-            let mut r = Runner::resume(&checkpoint, &out)?;
-            r.set_threads(threads)?;
-            let from = r.world.clock.step;
-            let o = r.run(&RunOptions {
-                until_step,
-                progress: !quiet,
-            })?;
+        Command::Resume { checkpoint, flags } => {
+            let out = &flags.out;
+            let mut r = Runner::resume(&checkpoint, out)?;
+            let (from, o) = flags.drive(&mut r)?;
             wetgran::outln!(
                 "resumed at step {from}, now at step {} ({}); digest {}; outputs in {}",
                 o.final_step,
