@@ -21,8 +21,8 @@ pub use event::{hash_f64, Collect, Criterion, Discard, Event, EventSink, Structu
 pub use record::Adjacency;
 
 use crate::params::LiquidParams;
-use crate::step::liquid::laws::bridge_table::BridgeLaw;
 use crate::step::liquid::laws::BridgeError;
+use crate::step::liquid::laws::BridgeLaw;
 use crate::world::{Bridge, Liquid, World};
 
 /// What the bridge events did in one step.

@@ -8,7 +8,8 @@
 //! interpolation); Willett's closed form gives a force only, so its pressure is NaN.
 
 use super::{hash_f64, Context, Event, State, Structure};
-use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeLaw, BridgeTable, DEFAULT_THETA};
+use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, DEFAULT_THETA};
+use crate::step::liquid::laws::BridgeLaw;
 use crate::world::{split_key, Bridge, Liquid};
 
 /// Bridges on each grain (CSR over the bridge list at the stage start) and which are alive.

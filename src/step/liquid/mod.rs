@@ -8,8 +8,8 @@ pub mod laws;
 pub mod wetting;
 
 use crate::params::LawChoice;
-use laws::bridge_table::BridgeLaw;
 use laws::willett2000::WillettCoefficient;
+use laws::BridgeLaw;
 
 /// The bridge law a scenario's `liquid.law` names.
 pub fn law_for(choice: LawChoice) -> BridgeLaw {
