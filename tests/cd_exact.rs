@@ -24,23 +24,18 @@ fn tight(extra: &str) -> String {
     )
 }
 
-fn grains(list: &[(f64, f64, f64, f64)]) -> String {
-    let mut s = String::from("[particles]\nkind = \"list\"\n");
-    for (x, y, z, r) in list {
-        s += &format!("[[particles.grains]]\npos = [{x}, {y}, {z}]\nradius = {r}\n");
-    }
-    s
-}
-
 /// Test 1: a sphere resting on a floor under gravity carries P_n = m g dt every step and
 /// stays at zero gap.
 #[test]
 fn resting_sphere_carries_its_weight() {
     let g = 9.81;
-    let toml = format!(
-        "name = \"t1\"\ndt = 0.01\ngravity = [0.0, 0.0, -{g}]\n{TIGHT}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-        grains(&[(0.0, 0.0, 1.0, 1.0)])
-    );
+    let toml = Scene::new("t1", 0.01)
+        .gravity([0.0, 0.0, -g])
+        .table(TIGHT)
+        .floor()
+        .spheres(&[(0.0, 0.0, 1.0, 1.0)])
+        .phase("rest", 10)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 10);
     let f = force(&w, 0, 1);
@@ -58,10 +53,13 @@ fn column_forces_and_warm_start() {
     let list: Vec<_> = (0..n)
         .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
         .collect();
-    let toml = format!(
-        "name = \"t2\"\ndt = 0.01\ngravity = [0.0, 0.0, -{g}]\n{TIGHT}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-        grains(&list)
-    );
+    let toml = Scene::new("t2", 0.01)
+        .gravity([0.0, 0.0, -g])
+        .table(TIGHT)
+        .floor()
+        .spheres(&list)
+        .phase("rest", 10)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 1);
     let cold = ws.stats.solve.sweeps;
@@ -87,11 +85,13 @@ fn incline(theta_deg: f64, mu: f64, no_rotation: bool, steps: u64) -> (f64, f64,
     let th = theta_deg * PI / 180.0;
     let (s, c) = (th.sin(), th.cos());
     let g = 9.81;
-    let toml = format!(
-        "name = \"incline\"\ndt = 0.001\ngravity = [0.0, 0.0, -{g}]\n{TIGHT}\n[[walls.planes]]\nname = \"slope\"\nnormal = [{ns}, 0.0, {c}]\noffset = 0.0\nfriction = {mu}\n[particles]\nkind = \"list\"\n[[particles.grains]]\npos = [{px}, 0.0, {c}]\nradius = 1.0\nno_rotation = {no_rotation}\n[[phases]]\nname = \"roll\"\nstop = {{ max_steps = {steps} }}\n",
-        ns = -s,
-        px = -s,
-    );
+    let toml = Scene::new("incline", 0.001)
+        .gravity([0.0, 0.0, -g])
+        .table(TIGHT)
+        .plane("slope", [-s, 0.0, c], 0.0, &format!("friction = {mu}"))
+        .grain([-s, 0.0, c], 1.0, &format!("no_rotation = {no_rotation}"))
+        .phase("roll", steps)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, steps);
     let t = steps as f64 * 0.001;
@@ -137,9 +137,17 @@ fn incline_locked_rotation_threshold() {
 }
 
 fn on_floor(v0: f64, omega0: f64, mu: f64, steps: u64, dt: f64) -> wetgran::world::World {
-    let toml = format!(
-        "name = \"floor\"\ndt = {dt}\ngravity = [0.0, 0.0, -1.0]\n{TIGHT}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\nfriction = {mu}\n[particles]\nkind = \"list\"\n[[particles.grains]]\npos = [0.0, 0.0, 1.0]\nradius = 1.0\nvel = [{v0}, 0.0, 0.0]\nomega = [0.0, {omega0}, 0.0]\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = {steps} }}\n"
-    );
+    let toml = Scene::new("floor", dt)
+        .gravity([0.0, 0.0, -1.0])
+        .table(TIGHT)
+        .plane("floor", [0.0, 0.0, 1.0], 0.0, &format!("friction = {mu}"))
+        .grain(
+            [0.0, 0.0, 1.0],
+            1.0,
+            &format!("vel = [{v0}, 0.0, 0.0]\nomega = [0.0, {omega0}, 0.0]"),
+        )
+        .phase("go", steps)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, steps);
     w
@@ -178,9 +186,12 @@ fn spinning_sphere_starts_rolling() {
 #[test]
 fn head_on_inelastic_impact() {
     let (r1, r2, v1, v2) = (1.0, 0.7, 2.0, -1.0);
-    let toml = format!(
-        "name = \"impact\"\ndt = 0.01\n{TIGHT}\n[particles]\nkind = \"list\"\n[[particles.grains]]\npos = [0.0, 0.0, 0.0]\nradius = {r1}\nvel = [{v1}, 0.0, 0.0]\n[[particles.grains]]\npos = [1.75, 0.0, 0.0]\nradius = {r2}\nvel = [{v2}, 0.0, 0.0]\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 10 }}\n"
-    );
+    let toml = Scene::new("impact", 0.01)
+        .table(TIGHT)
+        .grain([0.0, 0.0, 0.0], r1, &format!("vel = [{v1}, 0.0, 0.0]"))
+        .grain([1.75, 0.0, 0.0], r2, &format!("vel = [{v2}, 0.0, 0.0]"))
+        .phase("go", 10)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 10);
     let (m1, m2) = (mass(r1), mass(r2));
@@ -196,17 +207,15 @@ fn head_on_inelastic_impact() {
 fn newtons_cradle_inelastic() {
     let n = 5;
     let v0 = 1.0;
-    let mut toml = format!("name = \"cradle\"\ndt = 0.01\n{TIGHT}\n[particles]\nkind = \"list\"\n");
-    toml += &format!(
-        "[[particles.grains]]\npos = [-2.005, 0.0, 0.0]\nradius = 1.0\nvel = [{v0}, 0.0, 0.0]\n"
+    let mut scene = Scene::new("cradle", 0.01).table(TIGHT).grain(
+        [-2.005, 0.0, 0.0],
+        1.0,
+        &format!("vel = [{v0}, 0.0, 0.0]"),
     );
     for k in 0..n {
-        toml += &format!(
-            "[[particles.grains]]\npos = [{}, 0.0, 0.0]\nradius = 1.0\n",
-            2.0 * k as f64
-        );
+        scene = scene.grain([2.0 * k as f64, 0.0, 0.0], 1.0, "");
     }
-    toml += "[[phases]]\nname = \"go\"\nstop = { max_steps = 5 }\n";
+    let toml = scene.phase("go", 5).toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 5);
     for i in 0..=n {
@@ -216,9 +225,15 @@ fn newtons_cradle_inelastic() {
 }
 
 fn pull(f: f64, f_coh: f64, steps: u64) -> wetgran::world::World {
-    let toml = format!(
-        "name = \"pull\"\ndt = 0.01\n{TIGHT}\n[material]\ncohesion_force = {f_coh}\ncohesion_range = 0.05\n[particles]\nkind = \"list\"\n[[particles.grains]]\npos = [0.0, 0.0, 0.0]\nradius = 1.0\nfixed = true\n[[particles.grains]]\npos = [2.0, 0.0, 0.0]\nradius = 1.0\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = {steps} }}\n"
-    );
+    let toml = Scene::new("pull", 0.01)
+        .table(TIGHT)
+        .table(&format!(
+            "[material]\ncohesion_force = {f_coh}\ncohesion_range = 0.05"
+        ))
+        .grain([0.0, 0.0, 0.0], 1.0, "fixed = true")
+        .grain([2.0, 0.0, 0.0], 1.0, "")
+        .phase("go", steps)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     w.coupling.body_forces.push(wetgran::world::BodyForce {
         particle: 1,
@@ -274,18 +289,22 @@ fn block(n: u32, extra: &str) {
     let sigma = [1.0, 2.0, 3.0];
     let l = 2.0 * r * n as f64;
     let mass = 50.0;
-    let mut toml = format!(
-        "name = \"block\"\ndt = 0.01\n{solver}\n[walls.box]\nmin = [0.0, 0.0, 0.0]\nmax = [{l}, {l}, {l}]\n[particles]\nkind = \"lattice\"\nn = [{n}, {n}, {n}]\nradius = {r}\nspacing = {}\norigin = [{r}, {r}, {r}]\n[[phases]]\nname = \"press\"\nstop = {{ max_steps = 5 }}\n",
-        2.0 * r
-    );
+    let mut scene = Scene::new("block", 0.01)
+        .table(&solver)
+        .table(&format!(
+            "[walls.box]\nmin = [0.0, 0.0, 0.0]\nmax = [{l}, {l}, {l}]\n[particles]\nkind = \"lattice\"\nn = [{n}, {n}, {n}]\nradius = {r}\nspacing = {}\norigin = [{r}, {r}, {r}]",
+            2.0 * r
+        ))
+        .phase("press", 5);
     for (a, ax) in ["x", "y", "z"].iter().enumerate() {
         for side in ["min", "max"] {
-            toml += &format!(
-                "[phases.walls.{ax}_{side}]\ncontrol = \"stress\"\nstress = {}\nmass = {mass}\n",
+            scene = scene.phase_key(&format!(
+                "walls.{ax}_{side} = {{ control = \"stress\", stress = {}, mass = {mass} }}",
                 sigma[a]
-            );
+            ));
         }
     }
+    let toml = scene.toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 5);
     let np = n * n * n;
@@ -353,10 +372,15 @@ fn arch(extra: &str) {
     let cos_a = (1.0 - sin_a * sin_a).sqrt();
     let zt = r + 2.0 * r * cos_a;
     let wall = xb + r;
-    let toml = format!(
-        "name = \"arch\"\ndt = 0.01\ngravity = [0.0, 0.0, -{g}]\n{solver}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n[[walls.planes]]\nname = \"left\"\nnormal = [1.0, 0.0, 0.0]\noffset = -{wall}\n[[walls.planes]]\nname = \"right\"\nnormal = [-1.0, 0.0, 0.0]\noffset = -{wall}\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 5 }}\n",
-        grains(&[(-xb, 0.0, r, r), (xb, 0.0, r, r), (0.0, 0.0, zt, r)])
-    );
+    let toml = Scene::new("arch", 0.01)
+        .gravity([0.0, 0.0, -g])
+        .table(&solver)
+        .floor()
+        .plane("left", [1.0, 0.0, 0.0], -wall, "")
+        .plane("right", [-1.0, 0.0, 0.0], -wall, "")
+        .spheres(&[(-xb, 0.0, r, r), (xb, 0.0, r, r), (0.0, 0.0, zt, r)])
+        .phase("rest", 5)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 5);
     let m = mass(r);
@@ -377,9 +401,14 @@ fn arch(extra: &str) {
 #[test]
 fn lone_stress_wall_accelerates() {
     let (sigma, area, m_w, dt, steps) = (2.5, 4.0, 10.0, 0.01, 37u64);
-    let toml = format!(
-        "name = \"wall\"\ndt = {dt}\n[[walls.planes]]\nname = \"piston\"\nnormal = [0.0, 0.0, -1.0]\noffset = -10.0\narea = {area}\n[particles]\nkind = \"list\"\n[[particles.grains]]\npos = [0.0, 0.0, 0.0]\nradius = 1.0\n[[phases]]\nname = \"push\"\nwalls.piston = {{ control = \"stress\", stress = {sigma}, mass = {m_w} }}\nstop = {{ max_steps = {steps} }}\n"
-    );
+    let toml = Scene::new("wall", dt)
+        .plane("piston", [0.0, 0.0, -1.0], -10.0, &format!("area = {area}"))
+        .grain([0.0, 0.0, 0.0], 1.0, "")
+        .phase("push", steps)
+        .phase_key(&format!(
+            "walls.piston = {{ control = \"stress\", stress = {sigma}, mass = {m_w} }}"
+        ))
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, steps);
     let a = sigma * area / m_w;
@@ -427,11 +456,13 @@ fn column(n: u32, solver: &str) -> u32 {
     let list: Vec<_> = (0..n)
         .map(|k| (0.0, 0.0, 1.0 + 2.0 * k as f64, 1.0))
         .collect();
-    let toml = format!(
-        "name = \"column\"\ndt = 0.01\ngravity = [0.0, 0.0, -1.0]\n{}\n[[walls.planes]]\nname = \"floor\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 10 }}\n",
-        TIGHT.replace("order = \"sorted\"", solver),
-        grains(&list)
-    );
+    let toml = Scene::new("column", 0.01)
+        .gravity([0.0, 0.0, -1.0])
+        .table(&TIGHT.replace("order = \"sorted\"", solver))
+        .floor()
+        .spheres(&list)
+        .phase("rest", 10)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 1);
     let sweeps = ws.stats.solve.sweeps;
@@ -468,10 +499,11 @@ fn nesterov_keeps_the_exact_answers() {
 /// state exactly as it was before the step.
 #[test]
 fn non_finite_state_is_refused_and_state_kept() {
-    let toml = format!(
-        "name = \"nan\"\ndt = 0.01\n{TIGHT}\n{}\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 10 }}\n",
-        grains(&[(0.0, 0.0, 0.0, 1.0), (5.0, 0.0, 0.0, 1.0)])
-    );
+    let toml = Scene::new("nan", 0.01)
+        .table(TIGHT)
+        .spheres(&[(0.0, 0.0, 0.0, 1.0), (5.0, 0.0, 0.0, 1.0)])
+        .phase("go", 10)
+        .toml();
     let (mut w, p, mut ws) = setup(&toml);
     advance(&mut w, &p, &mut ws, 2);
     w.coupling.body_forces.push(wetgran::world::BodyForce {

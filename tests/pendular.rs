@@ -8,12 +8,15 @@ use wetgran::world::contact_key;
 
 const LIQUID: &str = "[liquid]\nfilm_volume = 0.01\nwall_exclusion_radii = 0.0\n";
 
-fn grains(list: &[(f64, f64, f64, bool, f64)]) -> String {
-    let mut s = String::from("[particles]\nkind = \"list\"\n");
-    for (x, y, z, fixed, vx) in list {
-        s += &format!("[[particles.grains]]\npos = [{x}, {y}, {z}]\nradius = 1.0\nfixed = {fixed}\nvel = [{vx}, 0.0, 0.0]\n");
-    }
-    s
+/// Unit grains (x, y, z, fixed, v_x) added to `scene`.
+fn grains(scene: Scene, list: &[(f64, f64, f64, bool, f64)]) -> Scene {
+    list.iter().fold(scene, |s, &(x, y, z, fixed, vx)| {
+        s.grain(
+            [x, y, z],
+            1.0,
+            &format!("fixed = {fixed}\nvel = [{vx}, 0.0, 0.0]"),
+        )
+    })
 }
 
 fn bridge(w: &wetgran::world::World, i: u32, j: u32) -> Option<f64> {
@@ -29,10 +32,17 @@ fn bridge(w: &wetgran::world::World, i: u32, j: u32) -> Option<f64> {
 /// film when it has none. Volumes exact.
 #[test]
 fn formation_and_rupture_redistribute_exactly() {
-    let toml = format!(
-        "name = \"p\"\ndt = 0.01\n{LIQUID}{}\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 100 }}\n",
-        grains(&[(0.0, 0.0, 0.0, true, 0.0), (2.0, 0.0, 0.0, false, 5.0), (0.0, 2.0, 0.0, true, 0.0)])
-    );
+    let scene = Scene::new("p", 0.01).table(LIQUID);
+    let toml = grains(
+        scene,
+        &[
+            (0.0, 0.0, 0.0, true, 0.0),
+            (2.0, 0.0, 0.0, false, 5.0),
+            (0.0, 2.0, 0.0, true, 0.0),
+        ],
+    )
+    .phase("go", 100)
+    .toml();
     let (mut w, p, mut ws) = setup(&toml);
     // Grain 1 leaves at once: hold it for the first step so that both bridges form.
     w.particles.vel[1] = Vec3::zeros();
@@ -74,10 +84,15 @@ fn formation_and_rupture_redistribute_exactly() {
 fn bridge_holds_below_its_force_and_lets_go_above() {
     let f_bridge = 2.0 * std::f64::consts::PI * (5f64.to_radians()).cos();
     for (pull, holds) in [(0.97 * f_bridge, true), (1.03 * f_bridge, false)] {
-        let toml = format!(
-            "name = \"p\"\ndt = 0.01\n[solver]\ntolerance = 1e-12\nmax_norm_tolerance = 1e-10\ncheck_interval = 1\nmin_sweeps = 1\nmax_sweeps = 1000\n{LIQUID}{}\n[[phases]]\nname = \"go\"\nstop = {{ max_steps = 500 }}\n",
-            grains(&[(0.0, 0.0, 0.0, true, 0.0), (2.0, 0.0, 0.0, false, 0.0)])
-        );
+        let scene = Scene::new("p", 0.01)
+            .table("[solver]\ntolerance = 1e-12\nmax_norm_tolerance = 1e-10\ncheck_interval = 1\nmin_sweeps = 1\nmax_sweeps = 1000")
+            .table(LIQUID);
+        let toml = grains(
+            scene,
+            &[(0.0, 0.0, 0.0, true, 0.0), (2.0, 0.0, 0.0, false, 0.0)],
+        )
+        .phase("go", 500)
+        .toml();
         let (mut w, p, mut ws) = setup(&toml);
         advance(&mut w, &p, &mut ws, 1);
         assert!(bridge(&w, 0, 1).is_some());
@@ -213,14 +228,19 @@ fn wetting_reaches_the_target_liquid_content_exactly() {
 fn i1_pairs_are_reported_during_the_run() {
     let dir = temp_dir("i1-series");
     let h = 3f64.sqrt();
-    let toml = format!(
-        "name = \"i1\"\ndt = 0.01\n{}\n[[phases]]\nname = \"rest\"\nstop = {{ max_steps = 5 }}\n[liquid]\nfilm_volume = 0.08\nwall_exclusion_radii = 0.0\n[output]\nseries_every = 1\n",
-        grains(&[
+    let scene = Scene::new("i1", 0.01).table(
+        "[liquid]\nfilm_volume = 0.08\nwall_exclusion_radii = 0.0\n[output]\nseries_every = 1",
+    );
+    let toml = grains(
+        scene,
+        &[
             (0.0, 0.0, 0.0, false, 0.0),
             (2.0, 0.0, 0.0, false, 0.0),
-            (1.0, h, 0.0, false, 0.0)
-        ])
-    );
+            (1.0, h, 0.0, false, 0.0),
+        ],
+    )
+    .phase("rest", 5)
+    .toml();
     let sc = wetgran::scenario::Scenario::parse(&toml, "i1").unwrap();
     let mut r = wetgran::run::Runner::new(sc, &dir).unwrap();
     r.run(&Default::default()).unwrap();

@@ -68,6 +68,86 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// A small scenario written from its parts, for the tests that set up a scene of their own:
+/// the top-level keys, the tables, and one phase last, e.g.
+/// `Scene::new("t1", 0.01).gravity([0.0, 0.0, -9.81]).floor().spheres(&[(0.0, 0.0, 1.0, 1.0)])
+/// .phase("rest", 10).toml()`.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    root: String,
+    tables: String,
+    grains: String,
+    phase: String,
+}
+
+impl Scene {
+    /// `name` and time step `dt`.
+    pub fn new(name: &str, dt: f64) -> Scene {
+        Scene {
+            root: format!("name = \"{name}\"\ndt = {dt:?}\n"),
+            ..Scene::default()
+        }
+    }
+    pub fn gravity(mut self, g: [f64; 3]) -> Scene {
+        self.root += &format!("gravity = {g:?}\n");
+        self
+    }
+    /// Tables as they are (`[solver]`, `[material]`, `[walls.box]`, `[particles]`, `[liquid]`…).
+    pub fn table(mut self, text: &str) -> Scene {
+        self.tables += text;
+        if !text.ends_with('\n') {
+            self.tables.push('\n');
+        }
+        self
+    }
+    /// A wall plane; `extra` holds further keys of the plane (`friction = …`, `area = …`).
+    pub fn plane(self, name: &str, normal: [f64; 3], offset: f64, extra: &str) -> Scene {
+        self.table(&format!(
+            "[[walls.planes]]\nname = \"{name}\"\nnormal = {normal:?}\noffset = {offset:?}\n{extra}"
+        ))
+    }
+    /// The plane z = 0, facing up, named `floor`.
+    pub fn floor(self) -> Scene {
+        self.plane("floor", [0.0, 0.0, 1.0], 0.0, "")
+    }
+    /// One grain of a `list` packing; `extra` holds further keys (`vel = […]`, `fixed = true`…).
+    pub fn grain(mut self, pos: [f64; 3], radius: f64, extra: &str) -> Scene {
+        self.grains +=
+            &format!("[[particles.grains]]\npos = {pos:?}\nradius = {radius:?}\n{extra}");
+        if !self.grains.ends_with('\n') {
+            self.grains.push('\n');
+        }
+        self
+    }
+    /// Grains (x, y, z, radius) of a `list` packing.
+    pub fn spheres(self, list: &[(f64, f64, f64, f64)]) -> Scene {
+        list.iter()
+            .fold(self, |s, &(x, y, z, r)| s.grain([x, y, z], r, ""))
+    }
+    /// The one phase: its name and steps.
+    pub fn phase(mut self, name: &str, max_steps: u64) -> Scene {
+        self.phase =
+            format!("[[phases]]\nname = \"{name}\"\nstop = {{ max_steps = {max_steps} }}\n");
+        self
+    }
+    /// A further key of the phase (e.g. a wall control); after [`Scene::phase`].
+    pub fn phase_key(mut self, line: &str) -> Scene {
+        assert!(!self.phase.is_empty(), "phase_key before phase");
+        self.phase += line;
+        self.phase.push('\n');
+        self
+    }
+    pub fn toml(&self) -> String {
+        assert!(!self.phase.is_empty(), "a scene needs its phase");
+        let mut t = self.root.clone() + &self.tables;
+        if !self.grains.is_empty() {
+            t += "[particles]\nkind = \"list\"\n";
+            t += &self.grains;
+        }
+        t + &self.phase
+    }
+}
+
 /// A small frictional pour under gravity, random sweep order: exercises every code path of the
 /// solid step (broad phase, walls, warm start, RNG) in well under a second.
 pub const SMALL_POUR: &str = r#"
