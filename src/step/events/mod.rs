@@ -1,5 +1,5 @@
 //! Stage 7: instability events. So far the pendular ones: the liquid put in (wetting), bridge
-//! rupture d3 ([`d3`], with redistribution) and formation at contact ([`formation`]). A dry
+//! rupture d3 (`d3.rs`, with redistribution) and formation at contact (`formation.rs`). A dry
 //! world does nothing here.
 //!
 //! One [`Resolver`] owns what every criterion shares: event ids, the order within the step,
