@@ -7,6 +7,7 @@
 //! root and minimum finders the exact law solves with are general numerics
 //! ([`crate::math::roots`]).
 pub mod bridge_table;
+pub mod gladkikh2005;
 pub mod lian1993;
 pub mod willett2000;
 
