@@ -215,6 +215,9 @@ fn regular_throat_i2() {
         close(dmin, phi - m.psi[v] - m.omega[v], 1e-13, "exact = seed − ω");
         assert!(g::i2_touches(&m, v, u_vl, dmin + 1e-9).unwrap());
         assert!(!g::i2_touches(&m, v, u_vl, dmin - 1e-9).unwrap());
+        let seed = phi - m.psi[v];
+        assert!(g::i2_seed_touches(&t, &m, v, l, seed + 1e-9).unwrap());
+        assert!(!g::i2_seed_touches(&t, &m, v, l, seed - 1e-9).unwrap());
     }
 }
 
@@ -337,6 +340,24 @@ fn unequal_radii_power_point() {
     assert!(0.0 < e && e < h0 && h0 < d1, "{e} {h0} {d1}");
     close(men(&t, d1).h_men, 0.15, 1e-12, "H_men at d1 (unequal)");
     close(men(&t, e).h_o2, 0.0, 1e-14, "h_O² at entry (unequal)");
+}
+
+/// liquid_model.md §4 [DERIVED, re-checked]: for unequal radii Q drifts with R_men, so H_men
+/// peaks at R_men of order 10 R and is negative at R_men = 2000 (hence the bounded searches).
+#[test]
+fn unequal_radii_h_men_peaks() {
+    let y = (1.8f64 * 1.8 - 1.0).sqrt();
+    let t = Throat::new(
+        [[0.0, y, 0.0], [-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+        [0.8, 1.0, 1.0],
+        [0.0, 0.5, 1.5],
+    )
+    .unwrap();
+    let h = |r: f64| men(&t, r).h_men;
+    assert!(h(2.0) < h(8.0) && h(8.0) > h(30.0), "no peak near 8 R");
+    assert!(h(2000.0) < 0.0, "{}", h(2000.0));
+    // Equal radii at the same R_men stay near R cos θ.
+    assert!(men(&regular(), 2000.0).h_men > 0.99);
 }
 
 fn rotate(rm: &[[f64; 3]; 3], shift: V3, x: V3) -> V3 {

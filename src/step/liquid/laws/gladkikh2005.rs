@@ -768,6 +768,21 @@ pub fn i2_min_delta(m: &Meniscus, v: usize, u_vl: V3) -> Result<f64, MeniscusErr
     Ok(angle(m.u_c[v], u) - m.omega[v])
 }
 
+/// i2 as the seed prints it, ψ_v + δ_vl > φ_v (φ_v = [`Throat::face_edge_angle`] towards
+/// `p_l`); kept as the seed-literal option of [`i2_touches`], which it equals plus ω_v when C_v,
+/// P_l and n_c are coplanar.
+pub fn i2_seed_touches(
+    throat: &Throat,
+    m: &Meniscus,
+    v: usize,
+    p_l: V3,
+    delta_vl: f64,
+) -> Result<bool, MeniscusError> {
+    check_filling(delta_vl)?;
+    let phi = throat.face_edge_angle(v, p_l)?;
+    Ok(m.psi[v] + delta_vl > phi)
+}
+
 fn check_filling(d: f64) -> Result<(), MeniscusError> {
     if (0.0..0.5 * PI).contains(&d) {
         Ok(())
