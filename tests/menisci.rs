@@ -471,6 +471,10 @@ fn pressure_and_volume() {
     );
     let r = g::r_men_of_pressure(dp(0.3), C_MEN, 1.0).unwrap();
     close(r, 0.3, 1e-15, "round trip");
+    let m = g::meniscus_at_pressure(&regular(), -9.512, THETA, C_MEN, 1.0)
+        .unwrap()
+        .unwrap();
+    close(m.h_men, 0.15, 5e-5, "H_men at ΔP(d1)");
     assert_eq!(MeniscusParams::default().curvature.value(), 2.0);
     assert_eq!(MeniscusParams::default().epsilon, 0.07);
     assert_eq!(

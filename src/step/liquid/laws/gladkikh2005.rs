@@ -4,8 +4,8 @@
 //! **Source.** M. Gladkikh, S. Bryant, "Prediction of imbibition in unconsolidated granular
 //! materials", J. Colloid Interface Sci. 288, 526 (2005): the meniscus of a throat between three
 //! grains is a sphere meeting each grain at the contact angle θ. The seed (Melnikov, Wittel,
-//! Herrmann 2016, §2.2, Eq. 4 and criteria i2, i4, d1, d2) builds the filled throat ("trimer") on
-//! it. The explicit construction and every \[PROPOSED\] choice below follow
+//! Herrmann 2016, "Basic Liquid Structures" with its V_men equation, and criteria i2, i4, d1, d2)
+//! builds the filled throat ("trimer") on it. The explicit construction and every \[PROPOSED\] choice below follow
 //! `shared/physics/liquid_model.md` §3.2, §4 and §6.
 //!
 //! **Construction.** Throat = face (P_0, P_1, P_2) with grain radii R_v; the meniscus faces the
@@ -85,7 +85,8 @@ pub enum MeniscusError {
     SideInFacePlane,
     #[error("half filling angle must be finite and in [0, 90) degrees, got {0} rad")]
     InvalidFillingAngle(f64),
-    #[error("{what} must be finite and > 0, got {value}")]
+    /// A parameter outside its documented range (finite; > 0, or ≥ 0 for ε, volumes, suction).
+    #[error("{what} out of range, got {value}")]
     InvalidParameter { what: &'static str, value: f64 },
     /// `r_men_of_pressure` needs suction (ΔP < 0).
     #[error("pressure difference must be finite and < 0 (suction), got {0}")]
@@ -571,6 +572,17 @@ pub fn r_men_of_pressure(delta_p: f64, c_men: f64, gamma: f64) -> Result<f64, Me
     check_positive("c_men", c_men)?;
     check_positive("surface tension", gamma)?;
     Ok(c_men * gamma / -delta_p)
+}
+
+/// The meniscus at the cluster pressure ΔP < 0: [`meniscus`] at R_men = c_men γ/|ΔP|.
+pub fn meniscus_at_pressure(
+    throat: &Throat,
+    delta_p: f64,
+    theta: f64,
+    c_men: f64,
+    gamma: f64,
+) -> Result<Option<Meniscus>, MeniscusError> {
+    meniscus(throat, r_men_of_pressure(delta_p, c_men, gamma)?, theta)
 }
 
 /// R_cyl for the chosen rule.
