@@ -7,8 +7,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::f64::consts::PI;
+use wetgran::params::ClusterParams;
 use wetgran::step::liquid::laws::gladkikh2005::{
-    self as g, CurvatureFactor, CylinderRadius, Meniscus, MeniscusError, MeniscusParams, Throat,
+    self as g, CylinderRadius, Meniscus, MeniscusError, Throat,
 };
 
 const DEG: f64 = PI / 180.0;
@@ -163,7 +164,7 @@ fn regular_throat_thresholds() {
     close(dp(r0), -11.954, 5e-4, "ΔP(H = 0)");
 
     // d1: H_men = 0.15 R.
-    let kappa = MeniscusParams::default().kappa;
+    let kappa = ClusterParams::default().drainage_height;
     let rd1 = g::d1_radius(&t, THETA, kappa).unwrap().unwrap();
     close(rd1, 0.21026, 5e-6, "R_men(d1)");
     close(dp(rd1), -9.512, 5e-4, "ΔP(d1)");
@@ -456,7 +457,7 @@ fn invariances() {
 #[test]
 fn pressure_and_volume() {
     close(dp(0.25), -8.0, 1e-15, "ΔP = −2γ/R_men");
-    let seed = CurvatureFactor::SeedPrinted.value();
+    let seed = 1.0;
     close(
         g::pressure_of_r_men(0.25, seed, 1.0).unwrap(),
         -4.0,
@@ -475,10 +476,10 @@ fn pressure_and_volume() {
         .unwrap()
         .unwrap();
     close(m.h_men, 0.15, 5e-5, "H_men at ΔP(d1)");
-    assert_eq!(MeniscusParams::default().curvature.value(), 2.0);
-    assert_eq!(MeniscusParams::default().epsilon, 0.07);
+    assert_eq!(ClusterParams::default().curvature, 2.0);
+    assert_eq!(ClusterParams::default().excess, 0.07);
     assert_eq!(
-        MeniscusParams::default().cylinder,
+        ClusterParams::default().cylinder,
         CylinderRadius::InscribedThroat
     );
     // d1 point: V_cyl = 0.01128, V_lb = 0.02180 per bridge (liquid_model.md §4); an isolated

@@ -184,4 +184,49 @@ pub struct LiquidParams {
     pub wall_exclusion_radii: f64,
     /// Pairs closer than this (in R of the smaller grain) form a bridge.
     pub formation_gap: f64,
+    /// The cluster model (menisci, clusters, i1 and d1) on the pore network.
+    pub clusters: ClusterParams,
+}
+
+/// Cylinder radius R_cyl of a filled throat's volume V_cyl = π R_cyl² H_men (the seed leaves it
+/// open; liquid_model.md §3.2 \[PROPOSED\]: the inscribed throat radius).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CylinderRadius {
+    /// r_t, the largest in-plane circle that holds only void (default).
+    #[default]
+    InscribedThroat,
+    /// √(A_t/π): the disc of the same area as the throat's void area A_t (more liquid per
+    /// throat).
+    VoidAreaEquivalent,
+}
+
+/// The cluster model's parameters (liquid_model.md §3.2, §6, §9), resolved from `[liquid]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClusterParams {
+    /// Clusters form (criterion i1) where a network exists; false: bridges only, and touching
+    /// bridges stay isolated (the pendular model).
+    pub enabled: bool,
+    /// c_men in ΔP = −c_men γ/R_men: 2 for a spherical cap (default), 1 as the seed prints it.
+    pub curvature: f64,
+    /// ε in V_men = V_cyl + (0.5 + ε) Σ V_lb (seed: 0.07).
+    pub excess: f64,
+    /// κ: a throat drains (d1) when its meniscus apex height H_men falls below κR (seed: 0.15).
+    pub drainage_height: f64,
+    pub cylinder: CylinderRadius,
+    /// Cap on the sweeps of the instability loop per step (reported when reached).
+    pub max_sweeps: u32,
+}
+
+impl Default for ClusterParams {
+    fn default() -> Self {
+        ClusterParams {
+            enabled: true,
+            curvature: 2.0,
+            excess: 0.07,
+            drainage_height: 0.15,
+            cylinder: CylinderRadius::InscribedThroat,
+            max_sweeps: 100,
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The scenario schema. Every struct rejects unknown keys; every field has a documented
 //! default or is required. See `scenarios/README.md`.
 
-use crate::params::{LawChoice, SolverParams, StopCriteria, WallDrive};
+use crate::params::{CylinderRadius, LawChoice, SolverParams, StopCriteria, WallDrive};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -102,6 +102,42 @@ pub struct LiquidSpec {
     /// contacts at zero gap).
     #[serde(default = "default_formation_gap")]
     pub formation_gap: f64,
+    /// The cluster model on the pore network (default on): trimers and larger clusters form by
+    /// criterion i1 and drain by d1. Off: the pendular model, bridges only.
+    #[serde(default = "default_true")]
+    pub clusters: bool,
+    /// c_men in ΔP = −c_men γ / R_men of a meniscus: 2 (a spherical cap, default) or 1 (the
+    /// seed as printed).
+    #[serde(default = "default_curvature")]
+    pub meniscus_curvature: f64,
+    /// ε in a meniscus volume V_cyl + (0.5 + ε) Σ V_bridge (seed: 0.07).
+    #[serde(default = "default_excess")]
+    pub meniscus_excess: f64,
+    /// κ: a filled throat drains (d1) when its meniscus height falls below κ R (seed: 0.15).
+    #[serde(default = "default_drainage_height")]
+    pub drainage_height: f64,
+    /// R_cyl of a throat's cylinder volume: `inscribed_throat` (default) or `void_area_equivalent`.
+    #[serde(default)]
+    pub cylinder_radius: CylinderRadius,
+    /// Cap on the instability loop's sweeps per step (default 100; reaching it is reported).
+    #[serde(default = "default_event_sweeps")]
+    pub event_sweeps: u32,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn default_curvature() -> f64 {
+    2.0
+}
+fn default_excess() -> f64 {
+    0.07
+}
+fn default_drainage_height() -> f64 {
+    0.15
+}
+fn default_event_sweeps() -> u32 {
+    100
 }
 
 fn default_theta() -> f64 {

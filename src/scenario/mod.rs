@@ -85,6 +85,14 @@ impl Scenario {
             surface_tension: l.surface_tension,
             wall_exclusion_radii: l.wall_exclusion_radii,
             formation_gap: l.formation_gap,
+            clusters: crate::params::ClusterParams {
+                enabled: l.clusters,
+                curvature: l.meniscus_curvature,
+                excess: l.meniscus_excess,
+                drainage_height: l.drainage_height,
+                cylinder: l.cylinder_radius,
+                max_sweeps: l.event_sweeps,
+            },
         });
         Params {
             solver: self.solver.clone(),

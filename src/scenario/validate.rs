@@ -389,6 +389,17 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
         c.positive("liquid.surface_tension", l.surface_tension);
         c.non_negative("liquid.wall_exclusion_radii", l.wall_exclusion_radii);
         c.non_negative("liquid.formation_gap", l.formation_gap);
+        c.positive("liquid.meniscus_curvature", l.meniscus_curvature);
+        c.non_negative("liquid.meniscus_excess", l.meniscus_excess);
+        if !(l.drainage_height > 0.0 && l.drainage_height < 1.0) {
+            c.fail(
+                "liquid.drainage_height",
+                format!("must lie in (0, 1) grain radii (got {})", l.drainage_height),
+            );
+        }
+        if l.event_sweeps == 0 {
+            c.fail("liquid.event_sweeps", "must be at least 1".into());
+        }
     }
     if let Some(t) = &sc.triaxial {
         if !sc.phases.iter().any(|p| p.name == t.shear_phase) {

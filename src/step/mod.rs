@@ -2,10 +2,9 @@
 //!
 //! ```text
 //! 0 phase → 1 detect → 2 external forces → 3 NLGS → 4 integrate + walls
-//!   → 5 liquid geometry → 7 events → 7b capillary forces → 8 end of step
+//!   → 5 liquid geometry → 6 cluster pressures → 7 events → 7b capillary forces → 8 end of step
 //! ```
-//! Stage 6 (pressures and transport) has no work until the liquid clusters exist, so it is not
-//! in the step yet. Nothing else advances time. Stages with nothing to do return at once: a dry
+//! Film transport (the rest of stage 6) comes with its own model. Nothing else advances time. Stages with nothing to do return at once: a dry
 //! scene pays for no liquid work.
 
 pub mod events;
@@ -28,6 +27,7 @@ pub struct StageTimers {
     pub nlgs: Duration,
     pub integrate: Duration,
     pub geometry: Duration,
+    pub pressures: Duration,
     pub events: Duration,
     pub forces: Duration,
     pub end: Duration,
@@ -36,7 +36,7 @@ pub struct StageTimers {
 impl StageTimers {
     /// The timers in stage order, by name (the names are the keys of summary.json's
     /// `stage_seconds`).
-    pub fn named(&self) -> [(&'static str, Duration); 9] {
+    pub fn named(&self) -> [(&'static str, Duration); 10] {
         [
             ("phase", self.phase),
             ("detect", self.detect),
@@ -44,15 +44,16 @@ impl StageTimers {
             ("nlgs", self.nlgs),
             ("integrate", self.integrate),
             ("geometry", self.geometry),
+            ("pressures", self.pressures),
             ("events", self.events),
             ("forces", self.forces),
             ("end", self.end),
         ]
     }
 
-    /// The liquid's share: geometry, events and forces.
+    /// The liquid's share: geometry, pressures, events and forces.
     pub fn liquid(&self) -> Duration {
-        self.geometry + self.events + self.forces
+        self.geometry + self.pressures + self.events + self.forces
     }
 }
 
@@ -75,6 +76,8 @@ pub struct Workspace {
     pub stats: StepStats,
     /// The pore network's geometry, derived from the world's topology (stage 5).
     pub pores: liquid::geometry::PoreScratch,
+    /// The exact bridge table at the run's contact angle (the cluster model's laws).
+    pub tables: liquid::TableCache,
     pub timers: StageTimers,
     /// Solver totals over the run (for summaries).
     pub total_sweeps: u64,
@@ -180,7 +183,7 @@ pub fn step_until(
     let was_dry = world.liquid.is_none();
     phase::begin_step(world, params);
     let wetted = was_dry && world.liquid.is_some();
-    if wetted {
+    if wetted && !params.liquid.as_ref().is_some_and(|l| l.clusters.enabled) {
         check_pendular(world, params)?;
     }
     let rng_before = world.rng.solver.clone();
@@ -223,20 +226,53 @@ pub fn step_until(
     })?;
     ws.timers.geometry += t.elapsed();
 
+    // The cluster model reads the pore geometry and the exact table at the run's angle.
+    let table = match &params.liquid {
+        Some(l) if l.clusters.enabled && ws.pores.network().is_some() => Some(
+            ws.tables
+                .get(l.contact_angle)
+                .map_err(|e| StepError::Liquid {
+                    step: world.clock.step,
+                    message: format!("bridge table: {e}"),
+                })?,
+        ),
+        _ => None,
+    };
+    let model = ws.pores.network().zip(table);
+
+    let t = Instant::now();
+    if let Some((pores, table)) = model {
+        let l = params.liquid.as_ref().expect("a model implies a liquid");
+        let laws = liquid::pressure::Laws::new(l, pores, table);
+        liquid::pressure::resolve_all(world, &laws).map_err(|e| StepError::Liquid {
+            step: world.clock.step,
+            message: format!("cluster pressure: {e}"),
+        })?;
+    }
+    ws.timers.pressures += t.elapsed();
+
     let t = Instant::now();
     let how = events::Resolve { wetted, stop };
-    ws.stats.bridges = events::resolve(world, params, &ws.solid.keys, &mut ws.events, sink, how)
-        .map_err(|e| StepError::Liquid {
-            step: world.clock.step,
-            message: e.to_string(),
-        })?;
+    ws.stats.bridges = events::resolve(
+        world,
+        params,
+        &ws.solid.keys,
+        model,
+        &mut ws.events,
+        sink,
+        how,
+    )
+    .map_err(|e| StepError::Liquid {
+        step: world.clock.step,
+        message: e.to_string(),
+    })?;
     ws.timers.events += t.elapsed();
     if let Some(b) = ws.stats.bridges {
         if b.stopped {
             // Replay: the state just before the event asked for; the step stays incomplete.
             return Ok(true);
         }
-        // Liquid volume is an invariant: Σ film + Σ bridges = total, to round-off.
+        // Liquid volume is an invariant: Σ film + Σ bridges + Σ clusters = total, to round-off.
         if b.volume_error.abs() > 1e-12 {
             return Err(StepError::LiquidNotConserved {
                 step: world.clock.step,
@@ -247,9 +283,12 @@ pub fn step_until(
 
     let t = Instant::now();
     if let Some(l) = &params.liquid {
-        liquid::forces::capillary_forces(world, l).map_err(|e| StepError::Liquid {
-            step: world.clock.step,
-            message: e.to_string(),
+        let laws = model.map(|(pores, table)| liquid::pressure::Laws::new(l, pores, table));
+        liquid::forces::capillary_forces(world, l, laws.as_ref()).map_err(|e| {
+            StepError::Liquid {
+                step: world.clock.step,
+                message: e.to_string(),
+            }
         })?;
     }
     ws.timers.forces += t.elapsed();

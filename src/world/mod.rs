@@ -11,7 +11,7 @@ mod rng;
 mod walls;
 
 pub use contacts::{key as contact_key, split as split_key, ContactKey, Contacts};
-pub use liquid::{Bridge, Liquid, Network};
+pub use liquid::{Bridge, Clamp, Cluster, Liquid, Morphology, Network};
 pub use particles::Particles;
 pub use rng::Rngs;
 pub use walls::{AreaMode, Wall, WallControl};
@@ -55,7 +55,11 @@ pub struct BodyForce {
 pub struct Coupling {
     /// Sorted by (i, j), i < j.
     pub pair_forces: Vec<PairForce>,
+    /// Forces from outside the simulation (a test, a driver); the liquid never changes them.
     pub body_forces: Vec<BodyForce>,
+    /// The menisci's forces on the grains (the liquid's own, rewritten every step), sorted by
+    /// particle.
+    pub meniscus_forces: Vec<BodyForce>,
 }
 
 /// Material and contact-law state that may change during a run (a phase switches friction on).

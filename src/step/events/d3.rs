@@ -39,6 +39,9 @@ impl Rule for Scratch {
         st: &State,
         m: usize,
     ) -> Result<Option<[f64; 2]>, BridgeError> {
+        if !st.adj.is_alive(m) {
+            return Ok(None);
+        }
         let b = &st.liq.bridges[m];
         let (i, j) = split_key(b.key);
         let (i, j) = (i as usize, j as usize);

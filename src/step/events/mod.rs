@@ -12,25 +12,40 @@
 //! that gained liquid from a neighbour's rupture is tested with its new volume), so "the state
 //! just before event k of a step" exists and replay can stop there.
 
+mod d1;
 mod d3;
 mod event;
 mod formation;
+mod i1;
+mod owners;
 mod record;
 
 pub use event::{hash_f64, Collect, Criterion, Discard, Event, EventSink, Structure};
 pub use record::Adjacency;
 
+use crate::geometry::pore::PoreNetwork;
 use crate::params::LiquidParams;
+use crate::step::liquid::laws::bridge_table::BridgeTable;
 use crate::step::liquid::laws::BridgeError;
 use crate::step::liquid::laws::BridgeLaw;
+use crate::step::liquid::pressure::Laws;
 use crate::world::{Bridge, Liquid, World};
 
 /// What the bridge events did in one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BridgeStats {
+    /// Isolated bridges after the step.
     pub bridges: u32,
     pub formed: u32,
     pub ruptured: u32,
+    /// Throats filled (i1) and drained (d1) this step.
+    pub clusters_formed: u32,
+    pub throats_drained: u32,
+    /// Sweeps of the instability loop, and whether it stopped at its cap with events left.
+    pub sweeps: u32,
+    pub sweep_cap_reached: bool,
+    /// Isolated bridges between grains that are not an edge of the pore network.
+    pub off_network: u32,
     /// (Σ film + Σ bridges − total) / total after the step.
     pub volume_error: f64,
     /// The stage stopped before the event it was asked to stop at (replay).
@@ -55,6 +70,9 @@ pub struct EventScratch {
     new: Vec<Bridge>,
     d3: d3::Scratch,
     formation: formation::Scratch,
+    i1: i1::Scratch,
+    d1: d1::Scratch,
+    owners: owners::Owners,
     /// The record being built (reused).
     event: Event,
 }
@@ -67,6 +85,8 @@ pub struct Context<'a> {
     pub law: BridgeLaw,
     /// This step's contact candidates (sorted keys).
     pub candidates: &'a [u64],
+    /// The cluster model (None: pendular only — no network, or clusters switched off).
+    pub laws: Option<Laws<'a>>,
 }
 
 /// The liquid state a rule changes, with its scratch.
@@ -75,6 +95,7 @@ pub struct State<'a> {
     pub adj: &'a mut Adjacency,
     pub new: &'a mut Vec<Bridge>,
     pub stats: &'a mut BridgeStats,
+    pub owners: &'a mut owners::Owners,
 }
 
 /// One criterion. `candidates` lists the step's candidates in the order they are applied;
@@ -186,10 +207,12 @@ impl<'a> Resolver<'a> {
 /// `sink`. Returns the bridge statistics (None when dry). With `how.stop` = Some(k) it returns
 /// `stopped` set, in the state just before event k of the step (the bridge list is valid; the
 /// step is then incomplete).
+#[allow(clippy::too_many_arguments)]
 pub fn resolve(
     world: &mut World,
     params: &crate::params::Params,
     candidates: &[u64],
+    model: Option<(&PoreNetwork, &BridgeTable)>,
     scratch: &mut EventScratch,
     sink: &mut dyn EventSink,
     how: Resolve,
@@ -202,7 +225,7 @@ pub fn resolve(
     };
     let mut stats = BridgeStats::default();
     let r = stages(
-        world, l, candidates, scratch, sink, how, &mut liq, &mut stats,
+        world, l, candidates, model, scratch, sink, how, &mut liq, &mut stats,
     );
     scratch.adj.compact(&mut liq.bridges);
     if !scratch.new.is_empty() {
@@ -231,17 +254,22 @@ fn stages(
     world: &World,
     l: &LiquidParams,
     candidates: &[u64],
+    model: Option<(&PoreNetwork, &BridgeTable)>,
     s: &mut EventScratch,
     sink: &mut dyn EventSink,
     how: Resolve,
     liq: &mut Liquid,
     stats: &mut BridgeStats,
 ) -> Result<bool, BridgeError> {
+    let laws = model
+        .filter(|_| l.clusters.enabled && liq.network.is_some())
+        .map(|(pores, table)| Laws::new(l, pores, table));
     let cx = Context {
         world,
         liquid: l,
         law: crate::step::liquid::law_for(l.law),
         candidates,
+        laws,
     };
     let mut res = Resolver::new(sink, world.clock.step, how.stop);
     s.adj.build(&liq.bridges, world.particles.len());
@@ -250,6 +278,7 @@ fn stages(
         adj: &mut s.adj,
         new: &mut s.new,
         stats,
+        owners: &mut s.owners,
     };
     if how.wetted {
         if !res.proceed() {
@@ -260,8 +289,39 @@ fn stages(
         }
         res.close(&s.event, st.liq);
     }
-    if !res.run(&mut s.d3, &cx, &mut st, &mut s.event)? {
-        return Ok(true);
+    // The instability loop: sweeps of i1, d1, d3 in the seed's order until one finds nothing.
+    let cap = l.clusters.max_sweeps.max(1);
+    for sweep in 0..cap {
+        let before = res.order;
+        if let Some(laws) = &cx.laws {
+            st.owners.build(laws.pores.topology(), st.liq, &[]);
+            st.stats.off_network = st.owners.off_network;
+            if !res.run(&mut s.i1, &cx, &mut st, &mut s.event)? {
+                return Ok(true);
+            }
+            if !res.run(&mut s.d1, &cx, &mut st, &mut s.event)? {
+                return Ok(true);
+            }
+        }
+        if !res.run(&mut s.d3, &cx, &mut st, &mut s.event)? {
+            return Ok(true);
+        }
+        st.stats.sweeps = sweep + 1;
+        // Sweep end: the dead structures leave, the bridges freed by d1 join the list, and
+        // indices are valid again for the next sweep.
+        st.adj.compact(&mut st.liq.bridges);
+        if !st.new.is_empty() {
+            st.liq.bridges.append(st.new);
+            st.liq.bridges.sort_unstable_by_key(|b| b.key);
+        }
+        st.liq.clusters.retain(|c| !c.faces.is_empty());
+        st.adj.build(&st.liq.bridges, world.particles.len());
+        if res.order == before {
+            break;
+        }
+        if sweep + 1 == cap {
+            st.stats.sweep_cap_reached = true;
+        }
     }
     if !res.run(&mut s.formation, &cx, &mut st, &mut s.event)? {
         return Ok(true);

@@ -8,9 +8,10 @@
 //! interpolation); Willett's closed form gives a force only, so its pressure is NaN.
 
 use super::{hash_f64, Context, Event, State, Structure};
+use crate::geometry::delaunay::Triangulation;
 use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, DEFAULT_THETA};
 use crate::step::liquid::laws::BridgeLaw;
-use crate::world::{split_key, Bridge, Liquid};
+use crate::world::{split_key, Bridge, Cluster, Liquid};
 
 /// Bridges on each grain (CSR over the bridge list at the stage start) and which are alive.
 #[derive(Default, Debug)]
@@ -56,6 +57,10 @@ impl Adjacency {
         self.deg[i] -= 1;
         self.deg[j] -= 1;
     }
+    /// Whether bridge `m` is alive (not ruptured or absorbed this sweep).
+    pub fn is_alive(&self, m: usize) -> bool {
+        self.alive.get(m).copied().unwrap_or(true)
+    }
     /// Alive bridges on grain `g`.
     pub fn alive_on(&self, g: usize) -> u32 {
         self.deg[g]
@@ -85,7 +90,7 @@ impl Adjacency {
 }
 
 /// A bridge as a structure of the record.
-fn structure(cx: &Context, b: &Bridge) -> Structure {
+pub fn bridge_structure(cx: &Context, b: &Bridge) -> Structure {
     Structure {
         id: b.id,
         volume: b.volume,
@@ -118,8 +123,28 @@ fn pressure(cx: &Context, b: &Bridge) -> f64 {
     }
 }
 
-/// Hashes the positions and radii of `grains`, then `extra` (what a bridge event read).
-fn reads(cx: &Context, grains: &[usize], extra: &[f64]) -> blake3::Hasher {
+/// A cluster as a structure of the record: its member bridges (distinct edges of its
+/// faces) and its menisci (two per filled throat: gas on both sides).
+pub fn cluster_structure(c: &Cluster, topo: &Triangulation) -> Structure {
+    let mut edges: Vec<u32> = c
+        .faces
+        .iter()
+        .flat_map(|&f| super::owners::face_edges(topo, f))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    Structure {
+        id: c.id,
+        volume: c.volume,
+        pressure: c.pressure,
+        bridges: edges.len() as u32,
+        menisci: 2 * c.faces.len() as u32,
+        filled_pores: 0,
+    }
+}
+
+/// Hashes the positions and radii of `grains`, then `extra` (what an event read).
+pub fn reads(cx: &Context, grains: &[usize], extra: &[f64]) -> blake3::Hasher {
     let mut h = blake3::Hasher::new();
     let p = &cx.world.particles;
     for &g in grains {
@@ -151,7 +176,7 @@ pub fn bridge_before(
         .chain(adj.alive_bridges(j))
         .filter(|&m| Some(m) != subject && neighbours);
     for m in subject.into_iter().chain(others) {
-        e.before.push(structure(cx, &liq.bridges[m]));
+        e.before.push(bridge_structure(cx, &liq.bridges[m]));
     }
     e.seal_digest(reads(cx, &[i, j], extra));
 }
@@ -170,14 +195,14 @@ pub fn bridge_after(
     let (liq, adj) = (&*st.liq, &*st.adj);
     e.film_after.extend([liq.film[i], liq.film[j]]);
     if let Some(b) = created {
-        e.after.push(structure(cx, b));
+        e.after.push(bridge_structure(cx, b));
     }
     let others = adj
         .alive_bridges(i)
         .chain(adj.alive_bridges(j))
         .filter(|_| neighbours);
     for m in others {
-        e.after.push(structure(cx, &liq.bridges[m]));
+        e.after.push(bridge_structure(cx, &liq.bridges[m]));
     }
     e.links.push(link);
 }
@@ -201,7 +226,7 @@ pub fn wetting(cx: &Context, liq: &Liquid, e: &mut Event) {
     e.seal_digest(h);
     e.film_after.extend_from_slice(&liq.film);
     for b in &liq.bridges {
-        e.after.push(structure(cx, b));
+        e.after.push(bridge_structure(cx, b));
         e.links.push((0, b.id));
     }
 }

@@ -9,6 +9,28 @@ use crate::world::{split_key, Bridge, Liquid, World};
 /// liquid content W_c, W_c·V_void is condensed into equal bridges at every force-carrying
 /// contact between eligible grains (films empty).
 pub fn wet(world: &World, l: &LiquidParams) -> Liquid {
+    let mut liq = put_in(world, l);
+    liq.network = network(world);
+    liq
+}
+
+/// The Delaunay network of the grain centres, built when the liquid is put in and kept (its
+/// topology) while the grains move (paper §2.2; liquid_model.md §2.1). None where the centres
+/// span no tetrahedron (fewer than four grains, all coplanar): the liquid then lives per
+/// contact only, as isolated bridges.
+fn network(world: &World) -> Option<crate::world::Network> {
+    let pts: Vec<[f64; 3]> = world
+        .particles
+        .pos
+        .iter()
+        .map(|p| [p.x, p.y, p.z])
+        .collect();
+    crate::geometry::delaunay::Triangulation::build(&pts)
+        .ok()
+        .map(crate::world::Network::new)
+}
+
+fn put_in(world: &World, l: &LiquidParams) -> Liquid {
     let n = world.particles.len();
     let Some(wc) = l.liquid_content else {
         let film = vec![l.film_volume; n];
@@ -16,6 +38,7 @@ pub fn wet(world: &World, l: &LiquidParams) -> Liquid {
         return Liquid {
             film,
             bridges: Vec::new(),
+            clusters: Vec::new(),
             total,
             next_structure: 1,
             next_event: 0,
@@ -61,6 +84,7 @@ pub fn wet(world: &World, l: &LiquidParams) -> Liquid {
         film,
         next_structure: bridges.len() as u64 + 1,
         bridges,
+        clusters: Vec::new(),
         total: 0.0,
         next_event: 0,
         network: None,

@@ -78,7 +78,12 @@ pub fn free_velocities(world: &World, ws: &mut SolidWorkspace) {
             irot: r * r * p.inv_inertia[i],
         });
     }
-    for bf in &world.coupling.body_forces {
+    for bf in world
+        .coupling
+        .body_forces
+        .iter()
+        .chain(&world.coupling.meniscus_forces)
+    {
         let b = &mut ws.bodies[bf.particle as usize];
         for k in 0..3 {
             b.v[k] += dt * b.im * bf.force[k];

@@ -2,14 +2,17 @@
 //! network's topology and eligibility ([`network`]). The network's geometry is not here: it is
 //! a function of the positions, recomputed in the step's workspace (and after a load).
 
+mod cluster;
 mod network;
 
+pub use cluster::{Clamp, Cluster, Morphology};
 pub use network::Network;
 
 use serde::{Deserialize, Serialize};
 
-/// Pendular liquid: films on the grains and two-grain bridges (paper §2.2.1). Every volume is
-/// here, so `Σ film + Σ bridges = total` is an invariant checked every step.
+/// The liquid: films on the grains, isolated two-grain bridges (paper §2.2.1) and clusters of
+/// filled throats (§2.2.2). Every volume is here, so `Σ film + Σ bridges + Σ clusters = total`
+/// is an invariant checked every step.
 ///
 /// The liquid structures are the bridges; a grain's film is the grain's own liquid, not a
 /// structure (it has no id and no lineage: the event log records it per grain).
@@ -17,8 +20,10 @@ use serde::{Deserialize, Serialize};
 pub struct Liquid {
     /// Film volume carried by each grain (liquid not in any structure).
     pub film: Vec<f64>,
-    /// Bridges sorted by contact key (i, j), i < j, both grains.
+    /// Isolated bridges, sorted by contact key (i, j), i < j, both grains.
     pub bridges: Vec<Bridge>,
+    /// Liquid clusters (filled throats with their member bridges), in id order.
+    pub clusters: Vec<Cluster>,
     /// Total liquid volume when the liquid was put in (the conservation reference).
     pub total: f64,
     /// The id the next liquid structure gets (ids start at 1; 0 means "no structure" in the
@@ -45,6 +50,7 @@ impl Liquid {
         Liquid {
             film: vec![0.0; n],
             bridges: Vec::new(),
+            clusters: Vec::new(),
             total: 0.0,
             next_structure: 1,
             next_event: 0,
@@ -52,9 +58,11 @@ impl Liquid {
         }
     }
 
-    /// Σ film + Σ bridges, summed in a fixed order.
+    /// Σ film + Σ isolated bridges + Σ clusters, summed in a fixed order.
     pub fn volume(&self) -> f64 {
-        self.film.iter().sum::<f64>() + self.bridges.iter().map(|b| b.volume).sum::<f64>()
+        self.film.iter().sum::<f64>()
+            + self.bridges.iter().map(|b| b.volume).sum::<f64>()
+            + self.clusters.iter().map(|c| c.volume).sum::<f64>()
     }
 
     /// A fresh structure id.

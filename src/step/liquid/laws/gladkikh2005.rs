@@ -108,60 +108,9 @@ impl From<RootError> for MeniscusError {
     }
 }
 
-/// The cylinder radius R_cyl of V_cyl = π R_cyl² H_men.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CylinderRadius {
-    /// R_cyl = r_t, the inscribed throat radius: the largest in-plane disc of pure void
-    /// \[PROPOSED default\].
-    #[default]
-    InscribedThroat,
-    /// R_cyl = √(A_t/π): the disc of the same area as the throat void area A_t.
-    VoidAreaEquivalent,
-}
-
-/// The factor c_men of ΔP = −c_men γ/R_men.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CurvatureFactor {
-    /// c_men = 2: the mean curvature of a sphere, so meniscus and bridges share one physical
-    /// pressure \[PROPOSED default\].
-    #[default]
-    Sphere,
-    /// c_men = 1: the seed's printed "C = 1/R_men" (seed-literal).
-    SeedPrinted,
-}
-
-impl CurvatureFactor {
-    pub fn value(self) -> f64 {
-        match self {
-            CurvatureFactor::Sphere => 2.0,
-            CurvatureFactor::SeedPrinted => 1.0,
-        }
-    }
-}
-
-/// Meniscus-model settings.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct MeniscusParams {
-    pub curvature: CurvatureFactor,
-    /// ε of V_men = V_cyl + (0.5 + ε) ΣV_lb (seed: 0.07).
-    pub epsilon: f64,
-    /// κ of d1, H_men < κR (seed: 0.15).
-    pub kappa: f64,
-    pub cylinder: CylinderRadius,
-}
-
-impl Default for MeniscusParams {
-    fn default() -> Self {
-        MeniscusParams {
-            curvature: CurvatureFactor::Sphere,
-            epsilon: 0.07,
-            kappa: 0.15,
-            cylinder: CylinderRadius::InscribedThroat,
-        }
-    }
-}
+/// The cylinder radius rule (a scenario's `liquid.cylinder_radius`); the other settings of the
+/// model (c_men, ε, κ) are [`crate::params::ClusterParams`].
+pub use crate::params::CylinderRadius;
 
 /// A throat face: three grain centres and radii, and the fourth vertex of the cell the meniscus
 /// faces. Validated on construction; the face frame is precomputed.

@@ -34,6 +34,9 @@ pub enum BridgeError {
     OutOfDomain(&'static str),
     #[error("Young-Laplace solve did not converge: {0}")]
     NoConvergence(&'static str),
+    /// A meniscus quantity could not be computed (a degenerate throat, bad input).
+    #[error("meniscus: {0}")]
+    Meniscus(#[from] gladkikh2005::MeniscusError),
     /// A table lookup outside the tabulated range.
     #[error("{what} = {value} outside the table range [{lo}, {hi}]")]
     OutsideTable {

@@ -1,0 +1,81 @@
+//! Which liquid structure holds each edge and face of the pore network: the isolated bridge on
+//! an edge, the cluster an edge or a filled face belongs to. Rebuilt from the liquid state at
+//! the start of every sweep of the instability loop and kept current by the rules that change
+//! it, so a criterion finds its candidates' neighbours without searching.
+
+use crate::geometry::delaunay::Triangulation;
+use crate::world::Liquid;
+
+pub const NONE: u32 = u32::MAX;
+
+#[derive(Default, Debug)]
+pub struct Owners {
+    /// Per edge: index of the isolated bridge on it (NONE: none).
+    pub edge_bridge: Vec<u32>,
+    /// Per edge: index of the cluster it is a member bridge of (NONE: none).
+    pub edge_cluster: Vec<u32>,
+    /// Per face: index of the cluster that filled it (NONE: not filled).
+    pub face_cluster: Vec<u32>,
+    /// Isolated bridges that are not an edge of the network (polydisperse packings).
+    pub off_network: u32,
+}
+
+/// The three edges of face `f` (ids), in the order (v0v1, v0v2, v1v2) of its sorted vertices.
+pub fn face_edges(topo: &Triangulation, f: u32) -> [u32; 3] {
+    let [a, b, c] = topo.faces[f as usize];
+    // A face's edges are edges of the triangulation by construction.
+    let e = |x, y| topo.find_edge(x, y).unwrap_or(NONE);
+    [e(a, b), e(a, c), e(b, c)]
+}
+
+impl Owners {
+    /// From the liquid's bridges (alive ones, `alive[m]`) and clusters (empty face lists are
+    /// dead clusters).
+    pub fn build(&mut self, topo: &Triangulation, liq: &Liquid, alive: &[bool]) {
+        self.edge_bridge.clear();
+        self.edge_bridge.resize(topo.num_edges(), NONE);
+        self.edge_cluster.clear();
+        self.edge_cluster.resize(topo.num_edges(), NONE);
+        self.face_cluster.clear();
+        self.face_cluster.resize(topo.num_faces(), NONE);
+        self.off_network = 0;
+        for (m, b) in liq.bridges.iter().enumerate() {
+            if !alive.get(m).copied().unwrap_or(true) {
+                continue;
+            }
+            let (i, j) = crate::world::split_key(b.key);
+            match topo.find_edge(i, j) {
+                Some(e) => self.edge_bridge[e as usize] = m as u32,
+                None => self.off_network += 1,
+            }
+        }
+        for (k, c) in liq.clusters.iter().enumerate() {
+            self.mark(topo, &c.faces, k as u32);
+        }
+    }
+
+    /// Marks `faces` and their edges as cluster `k`'s.
+    pub fn mark(&mut self, topo: &Triangulation, faces: &[u32], k: u32) {
+        for &f in faces {
+            self.face_cluster[f as usize] = k;
+            for e in face_edges(topo, f) {
+                self.edge_cluster[e as usize] = k;
+            }
+        }
+    }
+
+    /// Clears `faces` and their edges (a cluster that is being rebuilt).
+    pub fn unmark(&mut self, topo: &Triangulation, faces: &[u32]) {
+        for &f in faces {
+            self.face_cluster[f as usize] = NONE;
+            for e in face_edges(topo, f) {
+                self.edge_cluster[e as usize] = NONE;
+            }
+        }
+    }
+
+    /// Whether edge `e` carries liquid (an isolated bridge or a cluster's member bridge).
+    pub fn wet(&self, e: u32) -> bool {
+        e != NONE && (self.edge_bridge[e as usize] != NONE || self.edge_cluster[e as usize] != NONE)
+    }
+}

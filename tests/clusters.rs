@@ -1,0 +1,136 @@
+//! Liquid clusters on the pore network: a trimer forms by criterion i1 where three touching
+//! bridges meet, holds its volume at one solved pressure, and drains (d1) back into three
+//! bridges at a common pressure when it holds too little; liquid volume conserved throughout.
+
+mod common;
+use common::*;
+use wetgran::world::World;
+
+/// Three touching unit grains in an equilateral triangle (the throat), and one grain above and
+/// one below its plane, clear of the others (so that the throat is an interior face with a
+/// cell on each side). All fixed: the geometry is exact.
+fn triangle(film: f64) -> String {
+    let h = 3.0f64.sqrt();
+    let c = [1.0, h / 3.0, 0.0];
+    let mut s = Scene::new("trimer", 0.01).table(&format!(
+        "[liquid]\nfilm_volume = {film:?}\nwall_exclusion_radii = 0.0\n"
+    ));
+    for p in [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, h, 0.0]] {
+        s = s.grain(p, 1.0, "fixed = true");
+    }
+    for z in [3.0, -3.0] {
+        s = s.grain([c[0], c[1], z], 1.0, "fixed = true");
+    }
+    s.phase("go", 20).toml()
+}
+
+fn liquid(w: &World) -> &wetgran::world::Liquid {
+    w.liquid.as_ref().expect("wet")
+}
+
+#[test]
+fn touching_bridges_form_a_trimer_that_holds_its_volume() {
+    // Each grain of the triangle has two contacts: each bridge takes the two half films.
+    let film = 0.08;
+    let (mut w, p, mut ws) = setup(&triangle(film));
+    advance(&mut w, &p, &mut ws, 3);
+    let l = liquid(&w);
+    assert_eq!(l.clusters.len(), 1, "one trimer: {:?}", l.clusters);
+    let c = &l.clusters[0];
+    assert_eq!(c.faces.len(), 1);
+    assert!(l.bridges.is_empty(), "bridges absorbed: {:?}", l.bridges);
+    assert!((c.volume - 3.0 * film).abs() < 1e-15);
+    assert!((l.volume() - l.total).abs() <= 1e-12 * l.total);
+    assert!(c.pressure < 0.0, "suction: {}", c.pressure);
+    eprintln!("trimer pressure {}", c.pressure);
+}
+
+/// The cluster model's laws on the world's pore geometry (as the step builds them).
+fn with_laws<T>(
+    w: &World,
+    p: &wetgran::params::Params,
+    ws: &mut wetgran::step::Workspace,
+    f: impl FnOnce(&wetgran::step::liquid::pressure::Laws) -> T,
+) -> T {
+    let l = p.liquid.as_ref().expect("wet");
+    let table =
+        wetgran::step::liquid::laws::bridge_table::BridgeTable::default_table().expect("table");
+    let pores = ws.pores.network().expect("a network");
+    let _ = w;
+    f(&wetgran::step::liquid::pressure::Laws::new(l, pores, table))
+}
+
+/// The throat of the triangle (the face of grains 0, 1, 2).
+fn throat(w: &World) -> u32 {
+    common::network(w)
+        .topology()
+        .find_face(0, 1, 2)
+        .expect("the triangle is a face")
+}
+
+/// Brief §4, regular throat of touching unit spheres, θ = 5°, c_men = 2: at the d1 level
+/// (R_men = 0.21026, ΔP = −9.512) the apex is 0.15 R above the throat and an isolated trimer
+/// holds V = 2 V_cyl + (1 + 2ε) Σ V_lb = 0.0971 R³ (V_lb = 0.02180 each).
+#[test]
+fn the_minimal_stable_trimer_holds_the_briefs_volume() {
+    let (mut w, p, mut ws) = setup(&triangle(0.08));
+    advance(&mut w, &p, &mut ws, 1);
+    let f = throat(&w);
+    let (h, v, vb) = with_laws(&w, &p, &mut ws, |laws| {
+        let dp = laws.pressure_of(0.21026);
+        let side = laws.side(&w, f, 0.21026);
+        let vb = laws.bridge(&w, 0, 1, dp).unwrap().volume;
+        (side.h_men, laws.cluster_volume(&w, &[f], dp).unwrap(), vb)
+    });
+    assert!((laws_dp() - -9.512).abs() < 1e-3);
+    assert!((h - 0.15).abs() < 2e-5, "H_men = {h}");
+    assert!((vb - 0.02180).abs() < 5e-5, "V_lb = {vb}");
+    assert!((v - 0.0971).abs() < 1e-4, "V_trimer,min = {v}");
+}
+
+fn laws_dp() -> f64 {
+    -2.0 / 0.21026
+}
+
+/// Volume → pressure → volume: the solve returns the pressure at which the cluster holds its
+/// stored volume, to 1e-12 relative.
+#[test]
+fn a_clusters_pressure_gives_back_its_volume() {
+    let (mut w, p, mut ws) = setup(&triangle(0.08));
+    advance(&mut w, &p, &mut ws, 2);
+    let c = liquid(&w).clusters[0].clone();
+    for v in [0.1, 0.13, c.volume, 0.3] {
+        let back = with_laws(&w, &p, &mut ws, |laws| {
+            let (dp, clamp) = laws.solve(&w, &c.faces, &[], v).unwrap();
+            assert_eq!(clamp, wetgran::world::Clamp::Solved, "V = {v}");
+            laws.cluster_volume(&w, &c.faces, dp).unwrap()
+        });
+        assert!((back - v).abs() <= 1e-12 * v, "V = {v}: back {back}");
+    }
+}
+
+/// A trimer left with less liquid than its minimal stable volume drains (d1): three isolated
+/// bridges at one common pressure, the volume conserved exactly.
+#[test]
+fn a_starved_trimer_drains_into_three_bridges() {
+    let (mut w, p, mut ws) = setup(&triangle(0.08));
+    advance(&mut w, &p, &mut ws, 2);
+    // Move liquid from the trimer to the top grain's film (it has no contact: it keeps it).
+    let l = w.liquid.as_mut().unwrap();
+    let keep = 0.09;
+    let moved = l.clusters[0].volume - keep;
+    l.clusters[0].volume = keep;
+    l.film[3] += moved;
+    let total = l.total;
+    advance(&mut w, &p, &mut ws, 1);
+    let l = liquid(&w);
+    assert!(l.clusters.is_empty(), "drained: {:?}", l.clusters);
+    assert_eq!(l.bridges.len(), 3);
+    let sum: f64 = l.bridges.iter().map(|b| b.volume).sum();
+    assert!((sum - keep).abs() <= 1e-15, "Σ bridges {sum} vs {keep}");
+    // Equal bridges by symmetry (equal gaps, one pressure).
+    for b in &l.bridges {
+        assert!((b.volume - keep / 3.0).abs() < 1e-9, "{:?}", l.bridges);
+    }
+    assert!((l.volume() - total).abs() <= 1e-12 * total);
+}
