@@ -38,6 +38,8 @@ pub struct Row<'a> {
     /// Criterion i1 as the pendular model's validity check (None when dry, or when the exact
     /// table has no filling angles for the contact angle).
     pub i1_pairs: Option<u32>,
+    /// Liquid structures by morphology.
+    pub liquid: crate::analysis::observe::LiquidCounts,
 }
 
 impl<'a> Row<'a> {
@@ -52,6 +54,7 @@ impl<'a> Row<'a> {
             params,
             stats: &ws.stats,
             obs: observe(world, &ws.stats),
+            liquid: crate::analysis::observe::liquid_counts(world),
             natural: natural_residual(&ws.solid),
             i1_pairs,
         }
@@ -195,10 +198,25 @@ pub static TABLE: &[Entry] = &[
     one("non_rattlers", "1", "grains with at least 4 force-carrying contacts", |r| {
         int(r.obs.non_rattlers)
     }),
-    one("bridges", "1", "liquid bridges after the step (0 when dry)", |r| {
+    one("bridges", "1", "isolated liquid bridges after the step (0 when dry)", |r| {
         int(r.stats.bridges.unwrap_or_default().bridges)
     }),
-    one("liquid_volume_error", "1", "(Σ films + Σ bridges − liquid put in) / liquid put in (0 when dry)", |r| {
+    one("trimers", "1", "liquid clusters of 3 member bridges (one filled throat)", |r| int(r.liquid.trimers)),
+    one("pentamers", "1", "liquid clusters of 5 member bridges", |r| int(r.liquid.pentamers)),
+    one("heptamers", "1", "liquid clusters of 7 member bridges", |r| int(r.liquid.heptamers)),
+    one("larger_clusters", "1", "liquid clusters of any other number of member bridges (4, 6, more than 7)", |r| {
+        int(r.liquid.larger)
+    }),
+    one("cluster_liquid_fraction", "1", "Σ cluster volumes / liquid put in (0 when dry)", |r| {
+        Cell::Real(r.liquid.cluster_fraction)
+    }),
+    one("largest_cluster_volume", "L³", "volume of the largest liquid cluster (0 without clusters)", |r| {
+        Cell::Real(r.liquid.largest)
+    }),
+    one("pore_filling_pinned", "0/1", "1 when a pore-filling criterion (i2, i4) holds and its meniscus is held pinned (liquid.pore_filling = \"pin\")", |r| {
+        int(r.stats.bridges.unwrap_or_default().pinned)
+    }),
+    one("liquid_volume_error", "1", "(Σ films + Σ isolated bridges + Σ clusters − liquid put in) / liquid put in (0 when dry)", |r| {
         Cell::Real(r.stats.bridges.unwrap_or_default().volume_error)
     }),
     one(I1_PAIRS, "1", "criterion i1: pairs of bridges on one grain whose wetted caps touch (empty when dry, or when the exact table has no filling angles for the contact angle)", |r| {
@@ -313,7 +331,9 @@ mod tests {
             "step,time,phase,kinetic_energy,contacts,closed,sweeps,residual,residual_max,\
              natural_residual,natural_residual_max,converged,sliding_fraction,max_penetration,\
              Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,\
-             non_rattlers,bridges,liquid_volume_error,i1_pairs",
+             non_rattlers,bridges,trimers,pentamers,heptamers,larger_clusters,\
+             cluster_liquid_fraction,largest_cluster_volume,pore_filling_pinned,\
+             liquid_volume_error,i1_pairs",
         );
         for w in &walls {
             want.push_str(&format!(",{w}_pos,{w}_stress"));

@@ -1,9 +1,10 @@
 //! The run's diagnostics in `summary.json` that come from the rows of `series.csv` (so that a
 //! resumed run reports the same as an uninterrupted one): the natural-map residual per phase
-//! and criterion i1.
+//! and criterion i1; and the liquid at the end of the run.
 
-use super::columns::{I1_PAIRS, NATURAL_RESIDUAL, PHASE, STEP};
+use super::columns::{EPS_A, I1_PAIRS, NATURAL_RESIDUAL, PHASE, STEP};
 use super::run_dir::Series;
+use crate::world::World;
 use serde_json::{json, Value};
 
 /// Criterion i1 over the rows: the largest number of touching bridge pairs on one grain and the
@@ -59,5 +60,52 @@ pub fn residual_summary(series: &Series, phases: &[&str]) -> Value {
     json!({
         "norm": "natural map F = r - P_K(r - u/w_n) with De Saxce's velocity: sum|F| / sum|P|, on the steps that write series.csv",
         "phases": phases,
+    })
+}
+
+/// The liquid at the end of the run: the pore network it lives on, its structures, the
+/// isolated bridges between grains that are not an edge of the network, and how far the run
+/// strained the sample past the 5 % to which the network's fixed topology is held valid
+/// (paper §2.2: "valid up to 4–5 % strain"). Null when dry.
+pub fn liquid_summary(world: &World, series: Option<&Series>) -> Value {
+    let Some(liq) = &world.liquid else {
+        return Value::Null;
+    };
+    let max_strain = series.and_then(|s| s.column(EPS_A).ok()).map(|c| {
+        c.iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(0.0f64, f64::max)
+    });
+    let network = liq.network.as_ref().map(|n| {
+        let t = n.topology();
+        let off = liq
+            .bridges
+            .iter()
+            .filter(|b| {
+                let (i, j) = crate::world::split_key(b.key);
+                t.find_edge(i, j).is_none()
+            })
+            .count();
+        json!({
+            "cells": t.num_cells(),
+            "faces": t.num_faces(),
+            "edges": t.num_edges(),
+            "isolated_bridges_off_network": off,
+        })
+    });
+    let counts = crate::analysis::observe::liquid_counts(world);
+    json!({
+        "network": network,
+        "isolated_bridges": liq.bridges.len(),
+        "clusters": liq.clusters.len(),
+        "trimers": counts.trimers,
+        "pentamers": counts.pentamers,
+        "heptamers": counts.heptamers,
+        "larger_clusters": counts.larger,
+        "cluster_liquid_fraction": counts.cluster_fraction,
+        "largest_cluster_volume": counts.largest,
+        "max_axial_strain": max_strain,
+        "axial_strain_past_topology_validity": max_strain.map(|e| (e - 0.05).max(0.0)),
     })
 }

@@ -177,3 +177,41 @@ pub fn constraint_coordination(world: &World) -> (f64, u32) {
         }
     }
 }
+
+/// The liquid's structures by morphology (liquid_model.md §3.4, after Scheel et al.), with the
+/// share of the liquid the clusters hold and the largest cluster's volume.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LiquidCounts {
+    pub trimers: u32,
+    pub pentamers: u32,
+    pub heptamers: u32,
+    pub larger: u32,
+    pub cluster_fraction: f64,
+    pub largest: f64,
+}
+
+pub fn liquid_counts(world: &World) -> LiquidCounts {
+    use crate::world::Morphology;
+    let mut out = LiquidCounts::default();
+    let Some(liq) = &world.liquid else {
+        return out;
+    };
+    let Some(net) = &liq.network else {
+        return out;
+    };
+    let mut v = 0.0;
+    for c in &liq.clusters {
+        match Morphology::of_bridges(c.member_bridges(net.topology())) {
+            Morphology::Trimer => out.trimers += 1,
+            Morphology::Pentamer => out.pentamers += 1,
+            Morphology::Heptamer => out.heptamers += 1,
+            _ => out.larger += 1,
+        }
+        v += c.volume;
+        out.largest = out.largest.max(c.volume);
+    }
+    if liq.total > 0.0 {
+        out.cluster_fraction = v / liq.total;
+    }
+    out
+}

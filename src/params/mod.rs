@@ -201,6 +201,19 @@ pub enum CylinderRadius {
     VoidAreaEquivalent,
 }
 
+/// What the step does where a pore-filling criterion (i2, i4) holds for a cluster, while
+/// filled pores are not modelled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoreFilling {
+    /// Stop with an error naming the criterion, the step and the liquid content (default).
+    #[default]
+    Stop,
+    /// Keep the meniscus pinned (the pore stays empty) and count it: cluster statistics beyond
+    /// the first pore-filling point, with that approximation.
+    Pin,
+}
+
 /// The cluster model's parameters (liquid_model.md §3.2, §6, §9), resolved from `[liquid]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClusterParams {
@@ -216,6 +229,11 @@ pub struct ClusterParams {
     pub cylinder: CylinderRadius,
     /// Cap on the sweeps of the instability loop per step (reported when reached).
     pub max_sweeps: u32,
+    /// Condensation of a liquid content: the seed volume of every bridge and the increment
+    /// added to every bridge per round, in R̄³ (mean grain radius; brief §7: 1e-3 and 2e-4).
+    pub seed_volume: f64,
+    pub condense_increment: f64,
+    pub pore_filling: PoreFilling,
 }
 
 impl Default for ClusterParams {
@@ -227,6 +245,9 @@ impl Default for ClusterParams {
             drainage_height: 0.15,
             cylinder: CylinderRadius::InscribedThroat,
             max_sweeps: 100,
+            seed_volume: 1e-3,
+            condense_increment: 2e-4,
+            pore_filling: PoreFilling::Stop,
         }
     }
 }

@@ -433,6 +433,7 @@ impl Runner {
             "walls": self.wall_names,
             "triaxial": triaxial,
             "i1": i1,
+            "liquid": diagnostics::liquid_summary(&self.world, series.as_ref()),
         });
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("json");

@@ -1,7 +1,9 @@
 //! The scenario schema. Every struct rejects unknown keys; every field has a documented
 //! default or is required. See `scenarios/README.md`.
 
-use crate::params::{CylinderRadius, LawChoice, SolverParams, StopCriteria, WallDrive};
+use crate::params::{
+    CylinderRadius, LawChoice, PoreFilling, SolverParams, StopCriteria, WallDrive,
+};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -122,6 +124,24 @@ pub struct LiquidSpec {
     /// Cap on the instability loop's sweeps per step (default 100; reaching it is reported).
     #[serde(default = "default_event_sweeps")]
     pub event_sweeps: u32,
+    /// Putting in a liquid content with the cluster model: every bridge starts at this volume
+    /// (in mean grain radii cubed; default 1e-3) …
+    #[serde(default = "default_condense_seed")]
+    pub condense_seed: f64,
+    /// … and gains this much per round (default 2e-4), the instability loop after each.
+    #[serde(default = "default_condense_increment")]
+    pub condense_increment: f64,
+    /// Where a pore-filling criterion (i2, i4) holds: `stop` with an error (default) or `pin`
+    /// the meniscus and count it (filled pores are not modelled yet).
+    #[serde(default)]
+    pub pore_filling: PoreFilling,
+}
+
+fn default_condense_seed() -> f64 {
+    1e-3
+}
+fn default_condense_increment() -> f64 {
+    2e-4
 }
 
 fn default_true() -> bool {

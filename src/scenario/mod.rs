@@ -92,6 +92,9 @@ impl Scenario {
                 drainage_height: l.drainage_height,
                 cylinder: l.cylinder_radius,
                 max_sweeps: l.event_sweeps,
+                seed_volume: l.condense_seed,
+                condense_increment: l.condense_increment,
+                pore_filling: l.pore_filling,
             },
         });
         Params {

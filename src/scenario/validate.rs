@@ -397,6 +397,8 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
                 format!("must lie in (0, 1) grain radii (got {})", l.drainage_height),
             );
         }
+        c.positive("liquid.condense_seed", l.condense_seed);
+        c.positive("liquid.condense_increment", l.condense_increment);
         if l.event_sweeps == 0 {
             c.fail("liquid.event_sweeps", "must be at least 1".into());
         }

@@ -88,6 +88,14 @@ pub struct Workspace {
 pub enum StepError {
     #[error("at step {step} the liquid content puts {pairs} pairs of touching bridges on grains (criterion i1): beyond the pendular regime, which is all the model has so far — lower liquid_content")]
     BeyondPendular { step: u64, pairs: u32 },
+    #[error("at step {step} criterion {criterion} fires at throat {face}{reached}: it fills a pore body, which the liquid model does not hold yet (menisci and clusters only) — lower liquid_content")]
+    FilledPoreNeeded {
+        step: u64,
+        criterion: &'static str,
+        face: u32,
+        /// ", with W_c = … reached" when it happened while the liquid was put in.
+        reached: String,
+    },
     #[error("bridge law failed in step {step}: {message}")]
     Liquid { step: u64, message: String },
     #[error("liquid volume not conserved in step {step}: relative error {relative_error:e}")]
@@ -271,6 +279,17 @@ pub fn step_until(
         if b.stopped {
             // Replay: the state just before the event asked for; the step stays incomplete.
             return Ok(true);
+        }
+        if let Some(hit) = b.imbibition {
+            return Err(StepError::FilledPoreNeeded {
+                step: world.clock.step,
+                criterion: hit.criterion.name(),
+                face: hit.face,
+                reached: hit
+                    .liquid_content
+                    .map(|w| format!(", with W_c = {w:.4} put in so far"))
+                    .unwrap_or_default(),
+            });
         }
         // Liquid volume is an invariant: Σ film + Σ bridges + Σ clusters = total, to round-off.
         if b.volume_error.abs() > 1e-12 {

@@ -12,11 +12,13 @@
 //! that gained liquid from a neighbour's rupture is tested with its new volume), so "the state
 //! just before event k of a step" exists and replay can stop there.
 
+mod condense;
 mod d1;
 mod d3;
 mod event;
 mod formation;
 mod i1;
+mod imbibition;
 mod owners;
 mod record;
 
@@ -44,12 +46,30 @@ pub struct BridgeStats {
     /// Sweeps of the instability loop, and whether it stopped at its cap with events left.
     pub sweeps: u32,
     pub sweep_cap_reached: bool,
+    /// Rounds of condensation of the liquid put in (its step only).
+    pub condense_rounds: u32,
     /// Isolated bridges between grains that are not an edge of the pore network.
     pub off_network: u32,
+    /// A criterion that would fill a pore body (i2, i4) holds for a cluster after the loop:
+    /// the criterion and the face, with the liquid content reached when it happened while the
+    /// liquid was being put in. Filled pores are not modelled yet, so the step stops there.
+    pub imbibition: Option<Imbibition>,
+    /// With `pore_filling = "pin"`: 1 when some meniscus is held pinned where a pore-filling
+    /// criterion holds after this step's loop.
+    pub pinned: u32,
     /// (Σ film + Σ bridges − total) / total after the step.
     pub volume_error: f64,
     /// The stage stopped before the event it was asked to stop at (replay).
     pub stopped: bool,
+}
+
+/// A pore-filling criterion that holds (see [`BridgeStats::imbibition`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Imbibition {
+    pub criterion: Criterion,
+    pub face: u32,
+    /// Liquid put in so far / V_void, when it happened during the condensation.
+    pub liquid_content: Option<f64>,
 }
 
 /// How one call of the stage is asked to run.
@@ -132,6 +152,11 @@ pub struct Resolver<'a> {
     step: u64,
     order: u32,
     stopped: bool,
+    /// Events applied so far (also while silent).
+    applied: u32,
+    /// Silent: events are applied but neither recorded nor numbered (the condensation of the
+    /// liquid put in, which the wetting record then shows as a whole).
+    silent: bool,
 }
 
 impl<'a> Resolver<'a> {
@@ -144,13 +169,15 @@ impl<'a> Resolver<'a> {
             step,
             order: 0,
             stopped: false,
+            applied: 0,
+            silent: false,
         }
     }
 
     /// Whether the next event may be applied: false (and the stage stops) when replay asked
     /// to stop just before it.
     fn proceed(&mut self) -> bool {
-        self.stopped = self.stop == Some(self.order);
+        self.stopped = !self.silent && self.stop == Some(self.order);
         !self.stopped
     }
 
@@ -161,7 +188,7 @@ impl<'a> Resolver<'a> {
         liq: &Liquid,
         criterion: Criterion,
     ) -> Option<&'e mut Event> {
-        self.recording.then(|| {
+        (self.recording && !self.silent).then(|| {
             event.reset(liq.next_event, self.step, self.order, criterion);
             event
         })
@@ -169,6 +196,10 @@ impl<'a> Resolver<'a> {
 
     /// The event is applied: its record (if any) goes to the sink, its id is used.
     fn close(&mut self, event: &Event, liq: &mut Liquid) {
+        self.applied += 1;
+        if self.silent {
+            return;
+        }
         if self.recording {
             self.sink.record(event);
         }
@@ -280,51 +311,98 @@ fn stages(
         stats,
         owners: &mut s.owners,
     };
+    let mut rules = Rules {
+        i1: &mut s.i1,
+        d1: &mut s.d1,
+        d3: &mut s.d3,
+        event: &mut s.event,
+    };
     if how.wetted {
+        if st.liq.pending > 0.0 {
+            // The liquid put in condenses into the seeded bridges, silently (the wetting
+            // record shows the result).
+            res.silent = true;
+            let r = condense::condense(&cx, &mut st, &mut rules, &mut res);
+            res.silent = false;
+            r?;
+            if st.stats.imbibition.is_some() {
+                return Ok(false);
+            }
+        }
         if !res.proceed() {
             return Ok(true);
         }
-        if let Some(e) = res.open(&mut s.event, st.liq, Criterion::Wetting) {
+        if let Some(e) = res.open(rules.event, st.liq, Criterion::Wetting) {
             record::wetting(&cx, st.liq, e);
         }
-        res.close(&s.event, st.liq);
+        res.close(rules.event, st.liq);
     }
-    // The instability loop: sweeps of i1, d1, d3 in the seed's order until one finds nothing.
-    let cap = l.clusters.max_sweeps.max(1);
+    if sweeps(&cx, &mut st, &mut rules, &mut res)? {
+        return Ok(true);
+    }
+    if let Some(laws) = &cx.laws {
+        st.owners.build(laws.pores.topology(), st.liq, &[]);
+        let hit = imbibition::first(&cx, &st)?;
+        match cx.liquid.clusters.pore_filling {
+            crate::params::PoreFilling::Stop => st.stats.imbibition = hit,
+            crate::params::PoreFilling::Pin => st.stats.pinned = hit.is_some() as u32,
+        }
+    }
+    if !res.run(&mut s.formation, &cx, &mut st, rules.event)? {
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+/// The rules of the instability loop and the record they fill.
+pub struct Rules<'s> {
+    pub i1: &'s mut i1::Scratch,
+    pub d1: &'s mut d1::Scratch,
+    pub d3: &'s mut d3::Scratch,
+    pub event: &'s mut Event,
+}
+
+/// The instability loop: sweeps of i1, d1, d3 in the seed's order until one finds nothing (at
+/// most `liquid.event_sweeps`; reaching the cap is reported). Each sweep ends with the dead
+/// structures dropped and the bridges freed by d1 in the list, so indices are valid again.
+/// Returns whether it stopped (replay).
+pub fn sweeps(
+    cx: &Context,
+    st: &mut State,
+    rules: &mut Rules,
+    res: &mut Resolver,
+) -> Result<bool, BridgeError> {
+    let cap = cx.liquid.clusters.max_sweeps.max(1);
+    let n = cx.world.particles.len();
     for sweep in 0..cap {
-        let before = res.order;
+        let before = res.applied;
         if let Some(laws) = &cx.laws {
             st.owners.build(laws.pores.topology(), st.liq, &[]);
             st.stats.off_network = st.owners.off_network;
-            if !res.run(&mut s.i1, &cx, &mut st, &mut s.event)? {
+            if !res.run(rules.i1, cx, st, rules.event)? {
                 return Ok(true);
             }
-            if !res.run(&mut s.d1, &cx, &mut st, &mut s.event)? {
+            if !res.run(rules.d1, cx, st, rules.event)? {
                 return Ok(true);
             }
         }
-        if !res.run(&mut s.d3, &cx, &mut st, &mut s.event)? {
+        if !res.run(rules.d3, cx, st, rules.event)? {
             return Ok(true);
         }
-        st.stats.sweeps = sweep + 1;
-        // Sweep end: the dead structures leave, the bridges freed by d1 join the list, and
-        // indices are valid again for the next sweep.
+        st.stats.sweeps += 1;
         st.adj.compact(&mut st.liq.bridges);
         if !st.new.is_empty() {
             st.liq.bridges.append(st.new);
             st.liq.bridges.sort_unstable_by_key(|b| b.key);
         }
         st.liq.clusters.retain(|c| !c.faces.is_empty());
-        st.adj.build(&st.liq.bridges, world.particles.len());
-        if res.order == before {
-            break;
+        st.adj.build(&st.liq.bridges, n);
+        if res.applied == before {
+            return Ok(false);
         }
         if sweep + 1 == cap {
             st.stats.sweep_cap_reached = true;
         }
-    }
-    if !res.run(&mut s.formation, &cx, &mut st, &mut s.event)? {
-        return Ok(true);
     }
     Ok(false)
 }

@@ -126,18 +126,11 @@ fn pressure(cx: &Context, b: &Bridge) -> f64 {
 /// A cluster as a structure of the record: its member bridges (distinct edges of its
 /// faces) and its menisci (two per filled throat: gas on both sides).
 pub fn cluster_structure(c: &Cluster, topo: &Triangulation) -> Structure {
-    let mut edges: Vec<u32> = c
-        .faces
-        .iter()
-        .flat_map(|&f| super::owners::face_edges(topo, f))
-        .collect();
-    edges.sort_unstable();
-    edges.dedup();
     Structure {
         id: c.id,
         volume: c.volume,
         pressure: c.pressure,
-        bridges: edges.len() as u32,
+        bridges: c.member_bridges(topo) as u32,
         menisci: 2 * c.faces.len() as u32,
         filled_pores: 0,
     }
@@ -207,12 +200,16 @@ pub fn bridge_after(
     e.links.push(link);
 }
 
-/// The liquid put in: every grain's film and every bridge appear (a source event; the digest
-/// covers the grains and the pairs the wetting read).
+/// The liquid put in: every grain's film, every bridge and every cluster (when a liquid
+/// content was condensed) appear (a source event; the digest covers the grains and the pairs
+/// and faces the wetting read).
 pub fn wetting(cx: &Context, liq: &Liquid, e: &mut Event) {
     let n = liq.film.len();
     e.grains.extend(0..n as u32);
     e.edges.extend(liq.bridges.iter().map(|b| b.key));
+    for c in &liq.clusters {
+        e.faces.extend_from_slice(&c.faces);
+    }
     e.film_before.resize(n, 0.0);
     let mut h = blake3::Hasher::new();
     let p = &cx.world.particles;
@@ -223,10 +220,19 @@ pub fn wetting(cx: &Context, liq: &Liquid, e: &mut Event) {
     for b in &liq.bridges {
         h.update(&b.key.to_le_bytes());
     }
+    for f in &e.faces {
+        h.update(&f.to_le_bytes());
+    }
     e.seal_digest(h);
     e.film_after.extend_from_slice(&liq.film);
     for b in &liq.bridges {
         e.after.push(bridge_structure(cx, b));
         e.links.push((0, b.id));
+    }
+    if let Some(laws) = &cx.laws {
+        for c in &liq.clusters {
+            e.after.push(cluster_structure(c, laws.pores.topology()));
+            e.links.push((0, c.id));
+        }
     }
 }

@@ -11,7 +11,28 @@ use crate::world::{split_key, Bridge, Liquid, World};
 pub fn wet(world: &World, l: &LiquidParams) -> Liquid {
     let mut liq = put_in(world, l);
     liq.network = network(world);
+    if liq.network.is_some() && l.clusters.enabled && !liq.bridges.is_empty() {
+        seed(world, l, &mut liq);
+    }
     liq
+}
+
+/// With the cluster model, W_c is reached as the seed does it (paper §2.3; liquid_model.md §7
+/// "condensation algorithm" \[PROPOSED\]): every bridge starts at the seed volume V₀ R̄³ (or
+/// its equal share, when that is less) and the rest is left `pending`, for the event stage to
+/// condense in increments, the instability loop after each.
+fn seed(world: &World, l: &LiquidParams, liq: &mut Liquid) {
+    let n = liq.bridges.len() as f64;
+    let each = liq.bridges[0].volume;
+    let r = world.particles.radius.iter().sum::<f64>() / world.particles.len() as f64;
+    let v0 = (l.clusters.seed_volume * r * r * r).min(each);
+    for b in &mut liq.bridges {
+        b.volume = v0;
+    }
+    liq.pending = liq.total - v0 * n;
+    if liq.pending < 0.0 {
+        liq.pending = 0.0;
+    }
 }
 
 /// The Delaunay network of the grain centres, built when the liquid is put in and kept (its
@@ -40,6 +61,7 @@ fn put_in(world: &World, l: &LiquidParams) -> Liquid {
             bridges: Vec::new(),
             clusters: Vec::new(),
             total,
+            pending: 0.0,
             next_structure: 1,
             next_event: 0,
             network: None,
@@ -86,6 +108,7 @@ fn put_in(world: &World, l: &LiquidParams) -> Liquid {
         bridges,
         clusters: Vec::new(),
         total: 0.0,
+        pending: 0.0,
         next_event: 0,
         network: None,
     };

@@ -37,6 +37,20 @@ pub struct Cluster {
     pub clamp: Clamp,
 }
 
+impl Cluster {
+    /// Member bridges: the distinct edges of its faces.
+    pub fn member_bridges(&self, topo: &crate::geometry::delaunay::Triangulation) -> usize {
+        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(3 * self.faces.len());
+        for &f in &self.faces {
+            let [a, b, c] = topo.faces[f as usize];
+            edges.extend([[a, b], [a, c], [b, c]]);
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        edges.len()
+    }
+}
+
 /// Morphology of a liquid structure for statistics (liquid_model.md §3.4, after Scheel et al.):
 /// with no filled pore, by the number of member bridges.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

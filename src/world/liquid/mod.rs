@@ -26,6 +26,9 @@ pub struct Liquid {
     pub clusters: Vec<Cluster>,
     /// Total liquid volume when the liquid was put in (the conservation reference).
     pub total: f64,
+    /// Liquid put in but not yet condensed into the bridges (nonzero only between the start
+    /// of the wetting step and its event stage, which condenses it).
+    pub pending: f64,
     /// The id the next liquid structure gets (ids start at 1; 0 means "no structure" in the
     /// event log's lineage links). Saved, so a resumed run hands out the same ids.
     pub next_structure: u64,
@@ -52,6 +55,7 @@ impl Liquid {
             bridges: Vec::new(),
             clusters: Vec::new(),
             total: 0.0,
+            pending: 0.0,
             next_structure: 1,
             next_event: 0,
             network: None,
