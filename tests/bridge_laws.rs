@@ -464,10 +464,13 @@ fn cli_output() {
     // Beyond both.
     let v = compute(&args(0.01, 0.3, 1.0, 5.0)).unwrap();
     assert!(v["force_willett"].is_null());
-    // Off the default table (θ = 10°, r = 0.45): a local table, close to the direct solve.
-    let v = compute(&args(0.02, 0.05, 0.45, 10.0)).unwrap();
-    let d = solve(0.02, 0.05, 0.45, 10f64.to_radians());
-    assert!((v["force"].as_f64().unwrap() / d.force - 1.0).abs() < 2e-3);
+    // The force is the direct solve's (not a table interpolation, which is ~1e-3 off), on and
+    // off the default table's (θ, r, V) range.
+    for (vol, gap, r, deg) in [(0.01, 0.05, 1.0, 5.0), (0.02, 0.05, 0.45, 10.0)] {
+        let v = compute(&args(vol, gap, r, deg)).unwrap();
+        let d = solve(vol, gap, r, f64::to_radians(deg));
+        assert_eq!(v["force"].as_f64().unwrap(), d.force);
+    }
 }
 
 #[test]

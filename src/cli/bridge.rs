@@ -8,12 +8,11 @@
 //! * `pressure`: ΔP = P_liquid − P_gas (γ/R1), direct Young–Laplace solve; null if `!exists`.
 //! * `half_angles_deg`: [δ1, δ2], filling half-angles on sphere 1 (R1) and 2 (r), direct solve;
 //!   null if `!exists`.
-//! * `force`: attractive force from the exact table (the run-time law `ExactTable`); the
-//!   process-wide θ = 5° table when (r, V) lie on it, otherwise a small table built around the
-//!   query with the same method; null if `!exists`.
+//! * `force`: attractive force of the same direct solve (contact-line method on sphere 1); null
+//!   if `!exists`. No table is built: the command is a calculator for one bridge. (The run-time
+//!   law `ExactTable` interpolates the same solutions; its error is in `bridge_table`'s docs.)
 //! * `force_willett`: Willett 2000 (c = 1.05, harmonic radius); null when S ≥ Willett's S_c.
 //! * `rupture_gap`: the Young–Laplace fold; `rupture_gap_willett`: Willett's S_c.
-use crate::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, TableGrid, DEFAULT_THETA};
 use crate::step::liquid::laws::lian1993::{self, Options};
 use crate::step::liquid::laws::willett2000::{self, RadiusRule, WillettParams};
 use anyhow::{bail, Result};
@@ -55,39 +54,6 @@ fn validate(a: &Args) -> Result<()> {
     Ok(())
 }
 
-/// The exact-table force at the query: the default table if it covers (θ, r, V), else a small
-/// table (r fixed, V within a factor 1.5, default σ resolution) built by the same code.
-fn table_force(s: f64, v: f64, r: f64, theta: f64) -> Result<f64> {
-    let def = TableGrid::default();
-    let covered = theta == DEFAULT_THETA
-        && r >= def.ratios[0]
-        && r <= def.ratios[def.ratios.len() - 1]
-        && v >= def.v_min
-        && v <= def.v_max;
-    let local;
-    let table = if covered {
-        BridgeTable::default_table()?
-    } else {
-        local = BridgeTable::build(&TableGrid {
-            ratios: vec![r],
-            v_min: v / 1.5,
-            v_max: v * 1.5,
-            n_volume: 5,
-            theta,
-            ..def
-        })?;
-        &local
-    };
-    match table.lookup(s, v, r, BeyondFold::Ruptured)? {
-        Some(b) => Ok(b.force),
-        // Only possible within rounding of the fold: the interpolated fold is that close to it.
-        None => Ok(table
-            .lookup(s, v, r, BeyondFold::HoldFoldValues)?
-            .map(|b| b.force)
-            .unwrap_or(0.0)),
-    }
-}
-
 /// Computes the JSON object `run` prints.
 pub fn compute(a: &Args) -> Result<Value> {
     validate(a)?;
@@ -116,7 +82,7 @@ pub fn compute(a: &Args) -> Result<Value> {
             "exists": true,
             "pressure": b.pressure,
             "half_angles_deg": [b.delta1 * 180.0 / PI, b.delta2 * 180.0 / PI],
-            "force": table_force(s, v, r, theta)?,
+            "force": b.force,
             "force_willett": f_w,
             "rupture_gap": fold,
             "rupture_gap_willett": sc_w,
