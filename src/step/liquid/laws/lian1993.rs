@@ -60,10 +60,19 @@
 //! **Validity.** Filling angles below 90° − θ, a profile that stays a graph ρ(z) (cos ψ > 0, no
 //! re-entrant nodoid) and meets sphere 2 below its equator (δ2 < 90°). Outside, typed errors
 //! ([`BridgeError::OutOfDomain`], [`BridgeError::NoConvergence`]), never panics. Branches traced
-//! to the fold (2026-12-22, commit 2bd4897) for V = 1e-5 … 0.3 R1³ with r = 0.75 … 1 and
-//! θ = 0 … 25°, and θ up to 30° for r ≤ 0.99; at r = 0.5 up to V = 0.1 only (at V ≳ 0.15 the
-//! liquid reaches sphere 2's equator). Equal spheres (r = 1) at θ ≳ 28° fail with `OutOfDomain`
-//! although r = 0.99 solves there: a gap of the shooting, not a physical limit.
+//! from contact to the fold (`tests/bridge_laws.rs` `solver_domain_contact_angles_and_ratios`)
+//! for θ = 0 … 40°, r = 0.5 … 1 (0.999, 0.9999 and 1 included) and V = 1e-5 … 0.1 R1³, except
+//! r = 0.5 at V = 0.1 for θ ≥ 25°; r = 0.2 up to V = 1e-3; at
+//! θ = 5°, r = 1 from V = 1e-7 to 0.5 R1³. Not reached: δ2 ≥ 90° (at θ = 5°: r = 0.5 at V ≳ 0.13,
+//! 0.6 at V ≳ 0.25, 0.7 at V ≳ 0.35) and θ = 0 at V = 1e-7 (the continuation
+//! step fails near S ≈ 0.1 S_f).
+//!
+//! **Robustness (why some steps look defensive).** Three failure modes used to abort
+//! valid bridges at larger θ and for near-equal spheres: a secant step of the continuation
+//! corrector landing on a profile that cannot be shot (now halved back towards the last good
+//! point); the fold maximiser probing the tangent line beyond where the normal meets the branch
+//! (such points now count as "no bridge"); and the contact-suction bracket growing u into
+//! profiles that turn back before sphere 2 (now bisected back towards the last shootable u).
 use super::{check_gap, check_ratio, check_theta, check_volume, BridgeError};
 use crate::math::roots::{brent_min, brent_root};
 use crate::math::{atan2, cos, sin};
@@ -312,7 +321,9 @@ pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot
 }
 
 /// At fixed δ1, the suction with S = 0 on the high-suction side (S decreases with u there):
-/// grow u until S < 0, then walk down until S ≥ 0, then Brent.
+/// grow u until S < 0, or walk down from a u with S < 0 until S ≥ 0, then Brent. A suction
+/// whose profile cannot be shot (it turns back before sphere 2, e.g. at large θ and u) is
+/// bisected back towards the last one that could.
 fn contact_suction(
     delta1: f64,
     r: f64,
@@ -321,41 +332,57 @@ fn contact_suction(
     opts: &Options,
 ) -> Result<Shot, BridgeError> {
     let n = opts.steps;
-    let mut hi = u_guess.max(1.0);
-    let mut sh = shoot(hi, delta1, r, theta, n)?;
-    let mut k = 0;
-    while sh.gap >= 0.0 {
-        k += 1;
-        if k > 60 {
-            return Err(BridgeError::NoConvergence("contact suction: upper bracket"));
-        }
-        hi = 1.5 * hi + 1.0;
-        sh = shoot(hi, delta1, r, theta, n)?;
-    }
-    let mut s_hi = sh.gap;
-    let mut k = 0;
-    loop {
-        k += 1;
-        if k > 200 {
-            return Err(BridgeError::NoConvergence("contact suction: lower bracket"));
-        }
-        let lo = hi - (0.2 * hi.abs()).max(0.05);
-        let sl = shoot(lo, delta1, r, theta, n)?;
-        if sl.gap >= 0.0 {
+    let mut pos: Option<(f64, f64)> = None; // (u, S ≥ 0)
+    let mut neg: Option<(f64, f64)> = None; // (u, S < 0)
+    let mut u = u_guess.max(1.0);
+    let mut last_err = BridgeError::NoConvergence("contact suction: bracket");
+    for _ in 0..300 {
+        if let (Some((lo, s_lo)), Some((hi, s_hi))) = (pos, neg) {
             let u = brent_root(
                 |u| shoot(u, delta1, r, theta, n).map(|s| s.gap),
                 lo,
                 hi,
-                sl.gap,
+                s_lo,
                 s_hi,
                 1e-15 * hi.abs().max(1.0),
                 200,
             )?;
             return shoot(u, delta1, r, theta, n);
         }
-        hi = lo;
-        s_hi = sl.gap;
+        match shoot(u, delta1, r, theta, n) {
+            Ok(sh) if sh.gap < 0.0 => {
+                neg = Some((u, sh.gap));
+                u -= (0.2 * u.abs()).max(0.05);
+            }
+            Ok(sh) => {
+                pos = Some((u, sh.gap));
+                u = 1.5 * u + 1.0;
+            }
+            Err(e) => {
+                last_err = e;
+                u = match (pos, neg) {
+                    (Some((lo, _)), None) => 0.5 * (lo + u),
+                    (None, Some((hi, _))) => 0.5 * (u + hi),
+                    _ => return Err(last_err),
+                };
+            }
+        }
+        // Bisection towards a good point that stalls: no bracket here.
+        if let (Some((lo, _)), None) = (pos, neg) {
+            if u - lo <= 1e-12 * lo.abs().max(1.0) {
+                break;
+            }
+        }
+        if let (None, Some((hi, _))) = (pos, neg) {
+            if hi - u <= 1e-12 * hi.abs().max(1.0) {
+                break;
+            }
+        }
     }
+    Err(match last_err {
+        BridgeError::OutOfDomain(m) => BridgeError::OutOfDomain(m),
+        _ => BridgeError::NoConvergence("contact suction: bracket"),
+    })
 }
 
 /// The contact (S = 0) bridge of volume `v`: V grows with δ1 along S = 0, so a bracketed Brent in
@@ -485,12 +512,29 @@ impl Curve<'_> {
             return Ok((xp, sh0));
         }
         let mut q1 = -g0 / dg;
-        for _ in 0..40 {
-            let (g1, sh1) = self.eval(at(q1))?;
+        let mut fails = 0;
+        for _ in 0..60 {
+            // A secant step onto a profile that cannot be shot (it turns back, or misses
+            // sphere 2) is halved back towards the last good point.
+            let (g1, sh1) = match self.eval(at(q1)) {
+                Ok(x) => x,
+                Err(e) => {
+                    fails += 1;
+                    if fails > 20 {
+                        return Err(e);
+                    }
+                    q1 = 0.5 * (q0 + q1);
+                    continue;
+                }
+            };
             if g1.abs() <= 1e-14 || (q1 - q0).abs() <= 1e-15 {
                 return Ok((at(q1), sh1));
             }
             if g1 == g0 {
+                // Stalled at the rounding level of V (tiny bridges): accept a close point.
+                if g1.abs() <= 1e-11 {
+                    return Ok((at(q1), sh1));
+                }
                 break;
             }
             let q2 = q1 - g1 * (q1 - q0) / (g1 - g0);
@@ -601,8 +645,10 @@ pub fn stable_branch(
             let back = ((x.0 - xp.0) * t.0 + (x.1 - xp.1) * t.1).abs();
             let fwd = (xn.0 - x.0) * t.0 + (xn.1 - x.1) * t.1;
             let dg = cv.normal_derivative(x, t)?;
+            // Far along the tangent the normal line can miss the branch (no solution there):
+            // such points count as lower than any bridge (−S ≤ 1 for every gap < 1 R1).
             let (p, _) = brent_min(
-                |p| cv.chart(x, t, dg, p).map(|s| -s.gap),
+                |p| Ok::<f64, BridgeError>(cv.chart(x, t, dg, p).map_or(1.0, |s| -s.gap)),
                 -back,
                 fwd,
                 1e-10,
