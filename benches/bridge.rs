@@ -1,5 +1,6 @@
-//! Bridge table: build time, lookup time (ns per query) and interpolation error against direct
-//! Young–Laplace solves. `cargo bench --bench bridge [-- N]` (N random points, default 300).
+//! Bridge table: column solve time, lookup and pressure-lookup time (ns per query) and
+//! interpolation error against direct Young–Laplace solves.
+//! `cargo bench --bench bridge [-- N]` (N random points, default 300).
 use std::hint::black_box;
 use std::time::Instant;
 use wetgran::step::liquid::laws::bridge_table::{BeyondFold, BridgeTable, TableGrid};
@@ -19,16 +20,34 @@ fn main() {
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(300);
-    let grid = TableGrid::default();
+    // Errors and timings sample V ≤ 0.1, where every ratio of the default table solves (at
+    // r ≤ 0.7 larger bridges wet sphere 2 beyond its equator, outside the solver).
+    let full = TableGrid::default();
+    let grid = full.clone();
+    let v_hi: f64 = 0.1;
+    let nodes = grid.ratios.len() * 43 * grid.n_sigma;
+    // Equal spheres only (what a monodisperse run solves), then the whole table.
     let t0 = Instant::now();
-    let table = BridgeTable::build(&grid).expect("table");
-    let build = t0.elapsed();
-    let nodes = grid.ratios.len() * grid.n_volume * grid.n_sigma;
+    let eq = BridgeTable::build(&TableGrid {
+        ratios: vec![1.0],
+        ..full.clone()
+    })
+    .expect("r = 1 table");
+    let b1 = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let table = BridgeTable::build(&TableGrid {
+        v_max: v_hi,
+        n_volume: 43,
+        ..grid.clone()
+    })
+    .expect("table");
+    let table_full = BridgeTable::lazy(&grid).expect("table");
+    let build = t0.elapsed().as_secs_f64();
     println!(
-        "build: {:.2} s for {} (r) x {} (V) x {} (sigma) = {nodes} nodes",
-        build.as_secs_f64(),
+        "build: default grid at r = 1 only ({} columns, V = 1e-7 … 0.5) {b1:.2} s; every ratio at V = 1e-7 … 0.1: {build:.2} s for {} (r) x {} (V) x {} (sigma) = {nodes} nodes",
+        eq.columns_built(),
         grid.ratios.len(),
-        grid.n_volume,
+        43,
         grid.n_sigma
     );
 
@@ -36,7 +55,7 @@ fn main() {
     let pts: Vec<(f64, f64, f64, yl::StableBranch)> = (0..n)
         .map(|_| {
             let r = grid.ratios[0] + (1.0 - grid.ratios[0]) * uniform(&mut st);
-            let lv = grid.v_min.ln() + (grid.v_max.ln() - grid.v_min.ln()) * uniform(&mut st);
+            let lv = grid.v_min.ln() + (v_hi.ln() - grid.v_min.ln()) * uniform(&mut st);
             let v = libm::exp(lv);
             let br = yl::stable_branch(v, r, grid.theta, &grid.options).expect("branch");
             let s = br.fold.gap * uniform(&mut st);
@@ -64,6 +83,51 @@ fn main() {
     let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * pts.len()) as f64;
     black_box(acc);
     println!("lookup: {per:.0} ns per query");
+
+    // Pressure lookups: the suction of each query point's bridge, at its gap and ratio.
+    let pq: Vec<(f64, f64, f64)> = pts
+        .iter()
+        .map(|(r, v, s, _)| {
+            let b = table
+                .lookup(*s, *v, *r, BeyondFold::HoldFoldValues)
+                .expect("lookup")
+                .expect("bridge");
+            (-b.pressure, *s, *r)
+        })
+        // The cluster's suctions (u ≥ 0.4); lower ones have their stable bridge above 0.1 R1³.
+        .filter(|q| q.0 >= 0.4)
+        .collect();
+    let reps = 200;
+    let t1 = Instant::now();
+    let mut hits = 0usize;
+    for _ in 0..reps {
+        for &(u, s, r) in &pq {
+            if let Some(b) = table_full
+                .at_pressure(black_box(u), black_box(s), black_box(r))
+                .expect("at_pressure")
+            {
+                acc += b.volume;
+                hits += 1;
+            }
+        }
+    }
+    let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * pq.len()) as f64;
+    black_box(acc);
+    println!(
+        "at_pressure: {per:.0} ns per query ({:.0} % with a stable bridge)",
+        100.0 * hits as f64 / (reps * pq.len()) as f64
+    );
+    let t1 = Instant::now();
+    for _ in 0..reps {
+        for &(_, s, r) in &pq {
+            acc += table_full
+                .max_suction(black_box(s), black_box(r))
+                .expect("max_suction");
+        }
+    }
+    let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * pq.len()) as f64;
+    black_box(acc);
+    println!("max_suction: {per:.0} ns per query");
 
     // Direct solves (timed) and interpolation errors.
     let t2 = Instant::now();

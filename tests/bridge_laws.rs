@@ -338,7 +338,7 @@ fn uniform(state: &mut u64) -> f64 {
 }
 
 /// Max relative force and fold errors of the default table against direct solves at `n`
-/// random points (r, ln V, S/S_fold uniform).
+/// random points (r, ln V, S/S_fold uniform), V ≤ 0.1 (above, r ≤ 0.7 is outside the solver).
 fn table_error(n: usize, seed: u64) -> (f64, f64) {
     let tab = BridgeTable::default_table().unwrap();
     let g = tab.grid();
@@ -347,7 +347,7 @@ fn table_error(n: usize, seed: u64) -> (f64, f64) {
     let (mut ef, mut es): (f64, f64) = (0.0, 0.0);
     for _ in 0..n {
         let r = g.ratios[0] + (1.0 - g.ratios[0]) * uniform(&mut st);
-        let lv = g.v_min.ln() + (g.v_max.ln() - g.v_min.ln()) * uniform(&mut st);
+        let lv = g.v_min.ln() + (0.1f64.ln() - g.v_min.ln()) * uniform(&mut st);
         let v = libm::exp(lv);
         let br = yl::stable_branch(v, r, g.theta, &o).unwrap();
         let s = br.fold.gap * uniform(&mut st);
@@ -387,7 +387,8 @@ fn table_nodes_are_direct_solves() {
         .lookup(0.0, g.v_min, 0.8, BeyondFold::Ruptured)
         .unwrap()
         .unwrap();
-    assert!((c.force / (2.0 * PI * br.contact.force_contact1) - 1.0).abs() < 1e-12);
+    // The column is solved at exp(ln v_min), an ulp or so off v_min.
+    assert!((c.force / (2.0 * PI * br.contact.force_contact1) - 1.0).abs() < 1e-9);
     assert!((c.pressure + br.contact.u).abs() < 1e-9 * br.contact.u);
     assert!((tab.rupture_gap(g.v_min, 0.8).unwrap() - br.fold.gap).abs() < 1e-14);
     // Beyond the fold: held fold values, or none.
@@ -405,7 +406,7 @@ fn table_nodes_are_direct_solves() {
         .unwrap()
         .is_none());
     assert!(matches!(
-        tab.lookup(0.0, 0.5, 0.8, BeyondFold::Ruptured),
+        tab.lookup(0.0, 0.01, 0.3, BeyondFold::Ruptured),
         Err(BridgeError::OutsideTable { .. })
     ));
 }
@@ -505,4 +506,295 @@ fn cli_parses_negative_numbers_as_values() {
     assert_eq!(c.a.ratio, 1.0);
     assert_eq!(c.a.theta, 5.0);
     assert!(compute(&c.a).is_err());
+}
+
+fn table() -> &'static BridgeTable {
+    BridgeTable::default_table().unwrap()
+}
+
+#[test]
+fn pressure_lookup_regular_touching_geometry() {
+    // liquid_model.md §4, regular touching geometry (S = 0, θ = 5°, equal spheres): at the d1
+    // level u = 9.512 each bridge holds V_lb = 0.02180 with δ = 22.23°; at i4, u = 8.871,
+    // V_lb = 0.02404, δ = 22.85°. Tolerances: the printed digit plus the table's ~1e-3.
+    let t = table();
+    for (u, v, deg) in [(9.512, 0.02180, 22.23), (8.871, 0.02404, 22.85)] {
+        let b = t.at_pressure(u, 0.0, 1.0).unwrap().unwrap();
+        assert!((b.volume - v).abs() < 3e-5, "V_lb({u}) = {}", b.volume);
+        assert!(
+            (b.delta1.to_degrees() - deg).abs() < 0.01,
+            "δ = {}",
+            b.delta1.to_degrees()
+        );
+        // δ1 and δ2 are interpolated separately from node solves equal to ~1e-11.
+        assert!((b.delta1 - b.delta2).abs() < 1e-9);
+        assert!((b.pressure + u).abs() < 1e-9 * u);
+        assert!(!b.extrapolated);
+    }
+    // Two bridges on one sphere 60° apart touch at δ = 30°: V ≈ 0.063, u ≈ 4.2.
+    let b = t.at_pressure(4.2, 0.0, 1.0).unwrap().unwrap();
+    assert!(
+        (b.delta1.to_degrees() - 30.0).abs() < 0.15,
+        "{}",
+        b.delta1.to_degrees()
+    );
+    assert!((b.volume - 0.063).abs() < 1.5e-3, "{}", b.volume);
+}
+
+#[test]
+fn branch_top_and_largest_gap_at_fixed_suction() {
+    let t = table();
+    // §3.1: at S = 0.1 the maximum of u(V) is 8.677.
+    let um = t.max_suction(0.1, 1.0).unwrap();
+    assert!((um - 8.677).abs() < 3e-3, "u_max(0.1) = {um}");
+    assert!(t.max_suction(0.0, 1.0).unwrap().is_infinite());
+    // At the top a bridge exists, just above it none.
+    assert!(t.at_pressure(um, 0.1, 1.0).unwrap().is_some());
+    assert!(t
+        .at_pressure(um * (1.0 + 1e-9), 0.1, 1.0)
+        .unwrap()
+        .is_none());
+    // §3.1: at u = 9.5 the stable bridge exists only up to S* ≈ 0.094.
+    let (mut lo, mut hi) = (0.05, 0.15);
+    for _ in 0..40 {
+        let m = 0.5 * (lo + hi);
+        if t.max_suction(m, 1.0).unwrap() >= 9.5 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    assert!((lo - 0.094).abs() < 1e-3, "S*(9.5) = {lo}");
+    assert!(t.at_pressure(9.5, lo - 1e-4, 1.0).unwrap().is_some());
+    assert!(t.at_pressure(9.5, lo + 1e-4, 1.0).unwrap().is_none());
+    // u_max falls as the gap opens.
+    let mut prev = f64::INFINITY;
+    for k in 1..30 {
+        let u = t.max_suction(0.01 * k as f64, 0.8).unwrap();
+        assert!(u < prev, "u_max not decreasing at S = {}", 0.01 * k as f64);
+        prev = u;
+    }
+}
+
+#[test]
+fn pressure_lookup_against_direct_solves() {
+    // Independent answer: the direct Young–Laplace bridge of the returned volume has the
+    // requested suction, and a 5 % larger one a lower suction (the stable branch, dV/du < 0).
+    let t = table();
+    for &(u, s, r) in &[
+        (9.5, 0.05, 1.0),
+        (9.5, 0.09, 1.0),
+        (20.0, 0.02, 0.8),
+        (3.0, 0.1, 0.9),
+        (100.0, 0.005, 1.0),
+        (5.0, 0.05, 0.65),
+        (0.6, 0.0, 1.0),
+    ] {
+        let b = t.at_pressure(u, s, r).unwrap().unwrap();
+        let d = solve(b.volume, s, r, TH);
+        assert!(
+            (d.pressure + u).abs() < 2e-3 * u,
+            "u = {u}, S = {s}, r = {r}: direct ΔP {} at V {}",
+            d.pressure,
+            b.volume
+        );
+        assert!((d.delta1 - b.delta1).abs().to_degrees() < 0.02);
+        assert!((d.delta2 - b.delta2).abs().to_degrees() < 0.02);
+        assert!((d.force / b.force - 1.0).abs() < 2e-3);
+        let bigger = solve(1.05 * b.volume, s, r, TH);
+        assert!(
+            -bigger.pressure < u,
+            "not the stable branch at u = {u}, S = {s}"
+        );
+    }
+}
+
+#[test]
+fn pressure_lookup_is_monotone_continuous_and_consistent() {
+    let t = table();
+    for &(s, r) in &[
+        (0.0, 1.0),
+        (0.02, 1.0),
+        (0.1, 1.0),
+        (0.05, 0.85),
+        (0.2, 0.9),
+    ] {
+        let top = t.max_suction(s, r).unwrap().min(300.0);
+        let n = 300;
+        let mut prev: Option<f64> = None;
+        for k in 0..=n {
+            // u from 0.4 (the cluster's lower bracket) to just below the top, geometric.
+            let u = 0.4 * libm::pow(0.9999 * top / 0.4, k as f64 / n as f64);
+            let b = t.at_pressure(u, s, r).unwrap().unwrap();
+            let l = t
+                .lookup(s, b.volume, r, BeyondFold::Ruptured)
+                .unwrap()
+                .unwrap();
+            assert!((l.pressure + u).abs() < 1e-9 * u, "lookup(V_lb) returns −u");
+            if let Some(p) = prev {
+                assert!(b.volume <= p, "V_lb increases at u = {u}, S = {s}, r = {r}");
+                // No jumps: the steps are 1.7 % in u; V − V_top ∝ √(u_max − u) near the top.
+                if u < 0.8 * top {
+                    assert!(libm::log(p / b.volume) < 0.1, "jump at u = {u}, S = {s}");
+                }
+            }
+            prev = Some(b.volume);
+        }
+        if s > 0.0 {
+            // Continuous up to the top.
+            let um = t.max_suction(s, r).unwrap();
+            let a = t.at_pressure(um, s, r).unwrap().unwrap().volume;
+            let b = t
+                .at_pressure(um * (1.0 - 1e-8), s, r)
+                .unwrap()
+                .unwrap()
+                .volume;
+            assert!(b >= a && b / a - 1.0 < 1e-2, "top: {a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn pressure_lookup_bad_input() {
+    let t = table();
+    assert!(matches!(
+        t.at_pressure(f64::NAN, 0.0, 1.0),
+        Err(BridgeError::InvalidSuction(_))
+    ));
+    assert!(matches!(
+        t.at_pressure(5.0, -0.1, 1.0),
+        Err(BridgeError::InvalidGap(_))
+    ));
+    assert!(matches!(
+        t.at_pressure(5.0, 0.0, 0.3),
+        Err(BridgeError::OutsideTable { .. })
+    ));
+    assert!(matches!(
+        t.max_suction(f64::INFINITY, 1.0),
+        Err(BridgeError::InvalidGap(_))
+    ));
+}
+
+#[test]
+fn edge_rule_below_the_table() {
+    // Below v_min the scaled values (u√V, δ/V^¼, F/F_Willett, S_f/V^⅓) are held at the edge:
+    // continuous at v_min, and close to the direct solve a decade below.
+    let t = table();
+    let g = t.grid();
+    for s_rel in [0.0, 0.3, 0.8] {
+        let sf = t.rupture_gap(g.v_min, 1.0).unwrap();
+        let a = t
+            .lookup(
+                s_rel * sf,
+                g.v_min * (1.0 + 1e-9),
+                1.0,
+                BeyondFold::Ruptured,
+            )
+            .unwrap()
+            .unwrap();
+        let b = t
+            .lookup(
+                s_rel * sf,
+                g.v_min * (1.0 - 1e-9),
+                1.0,
+                BeyondFold::Ruptured,
+            )
+            .unwrap()
+            .unwrap();
+        assert!(!a.extrapolated && b.extrapolated);
+        assert!((a.force / b.force - 1.0).abs() < 1e-8);
+        assert!((a.pressure / b.pressure - 1.0).abs() < 1e-8);
+        assert!((a.delta1 / b.delta1 - 1.0).abs() < 1e-8);
+    }
+    let v = 1e-8;
+    for s_rel in [0.0, 0.5] {
+        let br = yl::stable_branch(v, 1.0, TH, &Options::default()).unwrap();
+        let s = s_rel * br.fold.gap;
+        let d = yl::solve_on_branch(s, &br, &Options::default())
+            .unwrap()
+            .unwrap();
+        let l = t.lookup(s, v, 1.0, BeyondFold::Ruptured).unwrap().unwrap();
+        println!(
+            "V = 1e-8, S/S_f = {s_rel}: F {} vs {}, ΔP {} vs {}, fold {} vs {}",
+            l.force,
+            d.force,
+            l.pressure,
+            d.pressure,
+            t.rupture_gap(v, 1.0).unwrap(),
+            br.fold.gap
+        );
+        // Measured: F 0.3 % / 1.6 %, ΔP 0.8 % / 46 % (at S/S_f = 0 / 0.5), fold 1e-4: the
+        // rule is a continuation, not an accurate law, away from contact.
+        let (ef, ep) = if s_rel == 0.0 {
+            (0.005, 0.01)
+        } else {
+            (0.03, 0.6)
+        };
+        assert!((l.force / d.force - 1.0).abs() < ef);
+        assert!((l.pressure / d.pressure - 1.0).abs() < ep);
+        assert!((t.rupture_gap(v, 1.0).unwrap() / br.fold.gap - 1.0).abs() < 1e-3);
+    }
+    // The pressure lookup continues below the table the same way.
+    let b = t.at_pressure(2e4, 0.0, 1.0).unwrap().unwrap();
+    assert!(b.volume < g.v_min && b.extrapolated);
+    let l = t
+        .lookup(0.0, b.volume, 1.0, BeyondFold::Ruptured)
+        .unwrap()
+        .unwrap();
+    assert!((l.pressure + 2e4).abs() < 1e-9 * 2e4);
+}
+
+#[test]
+fn table_covers_the_run_range_at_equal_radii() {
+    // The default table reaches V = 1e-7 … 0.5 R1³ (a seeded bridge below the old 1e-5 edge
+    // used to abort a run); spot checks against direct solves at both ends and in between.
+    let t = table();
+    assert!(t.grid().v_min <= 1e-7 && t.grid().v_max >= 0.5);
+    for &(v, s_rel) in &[(1.3e-7, 0.4), (2e-6, 0.1), (0.3, 0.5), (0.45, 0.9)] {
+        let br = yl::stable_branch(v, 1.0, TH, &Options::default()).unwrap();
+        let s = s_rel * br.fold.gap;
+        let d = yl::solve_on_branch(s, &br, &Options::default())
+            .unwrap()
+            .unwrap();
+        let l = t.lookup(s, v, 1.0, BeyondFold::Ruptured).unwrap().unwrap();
+        assert!((l.force / d.force - 1.0).abs() < 2e-3, "F at V = {v}");
+        assert!(
+            (l.pressure - d.pressure).abs() < 2e-3 * d.pressure.abs().max(1.0),
+            "ΔP at V = {v}"
+        );
+    }
+}
+
+#[test]
+fn solver_domain_contact_angles_and_ratios() {
+    // θ = 0–40° and r = 0.2–1: the branch is traced from contact to the fold. Before the
+    // solver fixes, equal spheres failed at θ ≥ 25–30° (also r = 0.9999), θ = 20° at V ≈ 3e-5,
+    // and r = 0.5 at V = 0.1 for θ ≠ 5°.
+    let o = Options::default();
+    let mut cases = Vec::new();
+    for th in [0.0, 10.0, 20.0, 25.0, 30.0, 35.0, 40.0] {
+        for r in [0.5, 0.999, 0.9999, 1.0] {
+            for v in [1e-5, 3e-5, 1e-3, 0.01, 0.1] {
+                // r = 0.5, V = 0.1 at θ ≥ 25°: still outside (see lian1993's validity).
+                if !(r == 0.5 && v == 0.1 && th >= 25.0) {
+                    cases.push((th, r, v));
+                }
+            }
+        }
+        for v in [1e-5, 1e-3] {
+            cases.push((th, 0.2, v));
+        }
+    }
+    for (th, r, v) in cases {
+        let br = yl::stable_branch(v, r, f64::to_radians(th), &o)
+            .unwrap_or_else(|e| panic!("θ = {th}°, r = {r}, V = {v}: {e}"));
+        assert!(br.contact.gap.abs() < 1e-9);
+        assert!(br.fold.gap > 0.0);
+        let f = br.fold.shot;
+        assert!(
+            (f.volume / v - 1.0).abs() < 1e-9,
+            "θ = {th}, r = {r}, V = {v}"
+        );
+        assert!(f.force_discrepancy() < 1e-6, "θ = {th}, r = {r}, V = {v}");
+    }
 }

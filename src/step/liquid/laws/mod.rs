@@ -25,6 +25,8 @@ pub enum BridgeError {
     InvalidRatio(f64),
     #[error("contact angle must be finite and in [0, 90) degrees, got {0} rad")]
     InvalidContactAngle(f64),
+    #[error("suction u = -dP must be finite (in gamma/R1), got {0}")]
+    InvalidSuction(f64),
     #[error("sphere radius must be finite and > 0, got {0}")]
     InvalidRadius(f64),
     /// The Young–Laplace profile cannot be shot for these parameters (outside the solver's
