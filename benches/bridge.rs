@@ -84,6 +84,69 @@ fn main() {
     black_box(acc);
     println!("lookup: {per:.0} ns per query");
 
+    // Cluster-like pressure lookups: equal spheres, u = 0.4 … 20 (log-uniform), S = 0 … 0.1.
+    let cl: Vec<(f64, f64)> = (0..1000)
+        .map(|_| {
+            let u = 0.4 * libm::exp(libm::log(50.0) * uniform(&mut st));
+            (u, 0.1 * uniform(&mut st))
+        })
+        .collect();
+    for &(u, s) in &cl {
+        table_full.at_pressure(u, s, 1.0).expect("at_pressure");
+    }
+    let reps = 50;
+    let t1 = Instant::now();
+    let mut hits = 0usize;
+    for _ in 0..reps {
+        for &(u, s) in &cl {
+            if let Some(b) = table_full
+                .at_pressure(black_box(u), black_box(s), 1.0)
+                .expect("at_pressure")
+            {
+                acc += b.volume;
+                hits += 1;
+            }
+        }
+    }
+    let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * cl.len()) as f64;
+    println!(
+        "at_pressure, r = 1, u = 0.4 … 20, S = 0 … 0.1: {per:.0} ns per query ({:.0} % with a stable bridge)",
+        100.0 * hits as f64 / (reps * cl.len()) as f64
+    );
+    let t1 = Instant::now();
+    for _ in 0..reps {
+        for &(_, s) in &cl {
+            acc += table_full
+                .max_suction(black_box(s), 1.0)
+                .expect("max_suction");
+        }
+    }
+    let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * cl.len()) as f64;
+    println!("max_suction, r = 1, S = 0 … 0.1: {per:.0} ns per query");
+    let mut worst = (0.0, 0.0, 0.0);
+    for &(u, s) in &cl {
+        let t = Instant::now();
+        black_box(table_full.at_pressure(u, s, 1.0).expect("at_pressure"));
+        let dt = t.elapsed().as_secs_f64() * 1e9;
+        if dt > worst.0 {
+            worst = (dt, u, s);
+        }
+    }
+    let mut again = f64::INFINITY;
+    for _ in 0..20 {
+        let t = Instant::now();
+        black_box(
+            table_full
+                .at_pressure(worst.1, worst.2, 1.0)
+                .expect("at_pressure"),
+        );
+        again = again.min(t.elapsed().as_secs_f64() * 1e9);
+    }
+    println!(
+        "  slowest single call {:.0} ns at u = {:.3}, S = {:.4} (best of 20 repeats: {again:.0} ns)",
+        worst.0, worst.1, worst.2
+    );
+
     // Pressure lookups: the suction of each query point's bridge, at its gap and ratio.
     let pq: Vec<(f64, f64, f64)> = pts
         .iter()
@@ -98,6 +161,12 @@ fn main() {
         .filter(|q| q.0 >= 0.4)
         .collect();
     let reps = 200;
+    // Queries whose stable bridge needs a column outside the solver (r < 0.8 and V beyond
+    // ≈ 0.13–0.35) are dropped first (a typed error; see bridge_table's `//!`).
+    let pq: Vec<(f64, f64, f64)> = pq
+        .into_iter()
+        .filter(|&(u, s, r)| table_full.at_pressure(u, s, r).is_ok())
+        .collect();
     let t1 = Instant::now();
     let mut hits = 0usize;
     for _ in 0..reps {
@@ -113,10 +182,26 @@ fn main() {
     }
     let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * pq.len()) as f64;
     black_box(acc);
+    let mut slow: Vec<(f64, (f64, f64, f64))> = pq
+        .iter()
+        .map(|&q| {
+            let t = Instant::now();
+            black_box(table_full.at_pressure(q.0, q.1, q.2).expect("at_pressure"));
+            (t.elapsed().as_secs_f64() * 1e9, q)
+        })
+        .collect();
+    slow.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (t, (u, s, r)) = slow[0];
+    println!("  slowest single call {t:.0} ns at u = {u:.4}, S = {s:.4}, r = {r:.3}");
     println!(
-        "at_pressure: {per:.0} ns per query ({:.0} % with a stable bridge)",
+        "at_pressure: {per:.0} ns per query over {} queries ({:.0} % with a stable bridge)",
+        pq.len(),
         100.0 * hits as f64 / (reps * pq.len()) as f64
     );
+    let pq: Vec<(f64, f64, f64)> = pq
+        .into_iter()
+        .filter(|&(_, s, r)| table_full.max_suction(s, r).is_ok())
+        .collect();
     let t1 = Instant::now();
     for _ in 0..reps {
         for &(_, s, r) in &pq {
@@ -127,7 +212,10 @@ fn main() {
     }
     let per = t1.elapsed().as_secs_f64() * 1e9 / (reps * pq.len()) as f64;
     black_box(acc);
-    println!("max_suction: {per:.0} ns per query");
+    println!(
+        "max_suction: {per:.0} ns per query over {} queries",
+        pq.len()
+    );
 
     // Direct solves (timed) and interpolation errors.
     let t2 = Instant::now();

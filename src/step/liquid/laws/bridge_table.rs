@@ -255,9 +255,9 @@ struct Interp {
     q: [f64; NQ],
 }
 
-/// Largest ln V step of the pressure scans: 400 grid spacings (≈ 57 decades at the default
-/// spacing) past the last node, far beyond any physical bridge.
-const SCAN_LIMIT: i64 = 400;
+/// Most node steps of one pressure scan: 64 grid spacings (≈ 9 decades in V at the default
+/// spacing), far beyond any physical bridge; bounds the cost of queries outside the table.
+const SCAN_LIMIT: i64 = 64;
 
 impl BridgeTable {
     /// Builds the whole table by direct Young–Laplace solves at every node (deterministic).
@@ -469,6 +469,8 @@ impl BridgeTable {
         }
     }
 
+    // kr and kv index three arrays in step (weights, stencil offsets, fetched columns).
+    #[allow(clippy::needless_range_loop)]
     fn interp_on(
         &self,
         s: f64,
@@ -478,13 +480,17 @@ impl BridgeTable {
     ) -> Result<Interp, BridgeError> {
         let vs = self.v_stencil(x);
         let ns = self.grid.n_sigma;
+        // Each column is fetched once (its fold here, its values below).
+        let mut cols: [[&[f64]; 4]; 4] = [[&[]; 4]; 4];
         let mut fold = 0.0;
         for kr in 0..rs.n {
             if rs.w[kr] == 0.0 {
                 continue;
             }
             for kv in 0..vs.n {
-                fold += rs.w[kr] * vs.w[kv] * self.column(rs.i + kr, vs.i + kv)?.fold;
+                let c = self.column(rs.i + kr, vs.i + kv)?;
+                fold += rs.w[kr] * vs.w[kv] * c.fold;
+                cols[kr][kv] = &c.values;
             }
         }
         if vs.beyond != 0.0 {
@@ -500,7 +506,7 @@ impl BridgeTable {
             }
             for kv in 0..vs.n {
                 let w1 = rs.w[kr] * vs.w[kv];
-                let col = &self.column(rs.i + kr, vs.i + kv)?.values;
+                let col = cols[kr][kv];
                 for (ks, &w2) in ws.iter().enumerate().take(nsw) {
                     let w = w1 * w2;
                     let base = (is + ks) * NQ;
@@ -608,7 +614,16 @@ impl BridgeTable {
         let fold_at = |k: i64| -> Result<f64, BridgeError> {
             Ok(self.interp(0.0, self.node_x(k), rs, 0..0)?.fold)
         };
-        let (f0, f1) = (fold_at(0)?, fold_at(nv - 1)?);
+        // A column outside the solver (large V at small r) counts as a fold above s.
+        let fold_or_high = |k: i64| -> Result<f64, BridgeError> {
+            match fold_at(k) {
+                Err(BridgeError::OutOfDomain(_) | BridgeError::NoConvergence(_)) => {
+                    Ok(f64::INFINITY)
+                }
+                other => other,
+            }
+        };
+        let (f0, f1) = (fold_at(0)?, fold_or_high(nv - 1)?);
         let mut k = if s < f0 {
             (3.0 * ln(s / f0) / self.h).floor() as i64
         } else if s >= f1 {
@@ -617,7 +632,7 @@ impl BridgeTable {
             let (mut lo, mut hi) = (0i64, nv - 1); // fold(lo) ≤ s < fold(hi)
             while hi - lo > 1 {
                 let m = (lo + hi) / 2;
-                if fold_at(m)? <= s {
+                if fold_or_high(m)? <= s {
                     lo = m;
                 } else {
                     hi = m;
@@ -657,7 +672,8 @@ impl BridgeTable {
             |x| self.suction_or_penalty(s, x, rs).map(|u| -u),
             a,
             b,
-            1e-10,
+            // In ln V; the top's u is flat there, so its error is ~(1e-7)² relative.
+            1e-7,
             200,
         )?;
         Ok(Some(if -fm > uk {
@@ -831,7 +847,7 @@ impl BridgeTable {
         } else if gb >= 0.0 {
             xb
         } else {
-            brent_root(g, xa, xb, ga, gb, 1e-13, 100)?
+            brent_root(g, xa, xb, ga, gb, 1e-12, 100)?
         };
         let it = self.interp(s, x, &rs, 0..NQ)?;
         Ok(Some(self.unscale(s, exp(x), r, &it)))
