@@ -65,8 +65,9 @@
 //!
 //! **Interpolation error** of the default table against direct solves at random points uniform
 //! in (r, ln V, S/S_f) with V ≤ 0.1 (`cargo bench --bench bridge`, see `docs/bridge-table.md`
-//! for the figures and their date; the errors are machine-independent): force ≲ 1e-3 relative
-//! (worst near contact at the smallest volumes), ΔP ≲ 1e-3 relative to max(|ΔP|, 1 γ/R1).
+//! for the figures and their date; the errors are machine-independent), 300 points: force
+//! 2.4e-3 relative (worst near contact at V ≈ 6e-7), ΔP 2.4e-3 relative to max(|ΔP|, 1 γ/R1),
+//! filling angles 0.012°, fold 6.8e-5.
 //! `tests/bridge_laws.rs` bounds the force error by 2e-3 and the fold error by 2e-4 (40
 //! points; 3e-3 and 2e-4 over 500 points in its ignored sweep), and checks the range ends.
 //!
