@@ -326,6 +326,18 @@ fn deterministic_bits() {
         .unwrap()
         .unwrap();
     assert_eq!(l1.force.to_bits(), l2.force.to_bits());
+    // Columns solved on demand, in another order, give the same bits as the eager build.
+    let t3 = BridgeTable::lazy(&g).unwrap();
+    let p3 = t3.at_pressure(30.0, 0.01, 0.93).unwrap().unwrap();
+    let l3 = t3
+        .lookup(0.03, 0.004, 0.95, BeyondFold::HoldFoldValues)
+        .unwrap()
+        .unwrap();
+    assert_eq!(l1.force.to_bits(), l3.force.to_bits());
+    assert_eq!(l1.delta2.to_bits(), l3.delta2.to_bits());
+    let p1 = t1.at_pressure(30.0, 0.01, 0.93).unwrap().unwrap();
+    assert_eq!(p1.volume.to_bits(), p3.volume.to_bits());
+    assert_eq!(p1.force.to_bits(), p3.force.to_bits());
 }
 
 /// Deterministic pseudo-random numbers in [0, 1) (splitmix64).
