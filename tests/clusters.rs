@@ -134,3 +134,41 @@ fn a_starved_trimer_drains_into_three_bridges() {
     }
     assert!((l.volume() - total).abs() <= 1e-12 * total);
 }
+
+/// The trimer's forces for the next step: its three member bridges pull by Willett's law with
+/// the volume each holds at the cluster's pressure, and its two menisci pull each grain
+/// towards the throat's centre (in the face plane, summing to zero by symmetry).
+#[test]
+fn a_trimer_pulls_its_grains_by_bridges_and_menisci() {
+    let (mut w, p, mut ws) = setup(&triangle(0.08));
+    advance(&mut w, &p, &mut ws, 2);
+    let c = liquid(&w).clusters[0].clone();
+    let pf = &w.coupling.pair_forces;
+    assert_eq!(pf.len(), 3, "{pf:?}");
+    let vb = with_laws(&w, &p, &mut ws, |laws| {
+        laws.bridge(&w, 0, 1, c.pressure).unwrap().volume
+    });
+    let want = wetgran::step::liquid::law_for(p.liquid.as_ref().unwrap().law)
+        .force_between(0.0, vb, 1.0, 1.0, 5f64.to_radians(), 1.0)
+        .unwrap();
+    for f in pf {
+        assert!(
+            (f.attraction - want).abs() <= 1e-12 * want,
+            "{f:?} vs {want}"
+        );
+    }
+    let mf = &w.coupling.meniscus_forces;
+    assert_eq!(mf.len(), 3, "{mf:?}");
+    let centre = (w.particles.pos[0] + w.particles.pos[1] + w.particles.pos[2]) / 3.0;
+    let mut sum = wetgran::math::Vec3::zeros();
+    for m in mf {
+        let to = centre - w.particles.pos[m.particle as usize];
+        let cos = m.force.dot(&to) / (m.force.norm() * to.norm());
+        assert!(cos > 1.0 - 1e-12, "towards the throat: {m:?}");
+        assert!(m.force.z.abs() < 1e-12, "in the face plane");
+        sum += m.force;
+    }
+    // Zero up to the tolerance of the bridge solves (the three gaps differ by round-off).
+    assert!(sum.norm() < 1e-9 * mf[0].force.norm(), "Σ = {sum:?}");
+    assert!(mf[0].force.norm() > 0.0);
+}

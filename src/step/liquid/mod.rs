@@ -61,10 +61,8 @@ pub fn bridge_delta(
     let (rv, rw) = (p.radius[v], p.radius[w]);
     let r1 = rv.max(rw);
     let s = (gap(world, v, w) / r1).max(0.0);
-    // Outside the table's volumes the nearest tabulated volume's caps (a seed far below the
-    // table cannot decide a touching test either way).
-    let g = table.grid();
-    let v = (volume / (r1 * r1 * r1)).clamp(g.v_min, g.v_max);
+    // Outside the table's volumes its edge rule applies (documented in bridge_table).
+    let v = volume / (r1 * r1 * r1);
     let tb = table.lookup(s, v, rv.min(rw) / r1, BeyondFold::HoldFoldValues)?;
     Ok(match tb {
         None => 0.0,
@@ -74,7 +72,7 @@ pub fn bridge_delta(
 }
 
 /// The exact bridge table at the run's contact angle: the process-wide default at θ = 5°,
-/// otherwise built once per process for that angle (seconds; deterministic, so every
+/// otherwise one per process for that angle (its columns solved on first use; deterministic, so every
 /// workspace of the process may share it) and held by the workspace.
 #[derive(Default, Debug)]
 pub struct TableCache {
@@ -104,7 +102,7 @@ impl TableCache {
                         theta,
                         ..TableGrid::default()
                     };
-                    let t = Arc::new(BridgeTable::build(&grid)?);
+                    let t = Arc::new(BridgeTable::lazy(&grid)?);
                     list.push((theta.to_bits(), t.clone()));
                     t
                 }

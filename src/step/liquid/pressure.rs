@@ -97,10 +97,12 @@ impl<'a> Laws<'a> {
         let r1 = ra.max(rb);
         let s = (super::gap(world, a, b) / r1).max(0.0);
         let u = -dp * r1 / self.liquid.surface_tension;
-        match at_pressure(self.table, u, s, ra.min(rb) / r1)? {
+        match self.table.at_pressure(u, s, ra.min(rb) / r1)? {
             None => Ok(EdgeBridge::default()),
-            Some((vol, d1, d2)) => {
+            Some(pb) => {
+                let (d1, d2) = (pb.delta1, pb.delta2);
                 let (da, db) = if ra >= rb { (d1, d2) } else { (d2, d1) };
+                let vol = pb.volume;
                 Ok(EdgeBridge {
                     volume: vol * r1 * r1 * r1,
                     delta: [da, db],
@@ -314,56 +316,6 @@ impl<'a> Laws<'a> {
 pub fn direction(world: &World, a: usize, b: usize) -> Vec3 {
     let d = world.particles.pos[b] - world.particles.pos[a];
     d / d.norm()
-}
-
-// ---- interim adapters (replaced by the law modules' own API) ----
-
-/// Stable-branch bridge at suction u and gap s (table units): (V, δ1, δ2), None where none.
-fn at_pressure(
-    table: &BridgeTable,
-    u: f64,
-    s: f64,
-    r: f64,
-) -> Result<Option<(f64, f64, f64)>, BridgeError> {
-    use super::laws::bridge_table::BeyondFold;
-    let g = table.grid();
-    let (lo, hi) = (ln(g.v_min), ln(g.v_max));
-    let n = 4 * g.n_volume;
-    let uv = |x: f64| -> Result<Option<f64>, BridgeError> {
-        let v = crate::math::exp(x).clamp(g.v_min, g.v_max);
-        Ok(table
-            .lookup(s, v, r, BeyondFold::Ruptured)?
-            .map(|tb| -tb.pressure))
-    };
-    // From the largest volume down: the first node with u(V) ≥ u brackets the stable root.
-    let mut prev = hi;
-    match uv(hi)? {
-        Some(x) if x >= u => {
-            let tb = table.lookup(s, g.v_max, r, BeyondFold::HoldFoldValues)?;
-            return Ok(tb.map(|t| (g.v_max, t.delta1, t.delta2)));
-        }
-        _ => {}
-    }
-    for k in 1..=n {
-        let x = hi - (hi - lo) * k as f64 / n as f64;
-        match uv(x)? {
-            Some(ux) if ux >= u => {
-                let (mut a, mut b) = (x, prev);
-                for _ in 0..60 {
-                    let m = 0.5 * (a + b);
-                    match uv(m)? {
-                        Some(um) if um >= u => a = m,
-                        _ => b = m,
-                    }
-                }
-                let v = crate::math::exp(a).clamp(g.v_min, g.v_max);
-                let tb = table.lookup(s, v, r, BeyondFold::HoldFoldValues)?;
-                return Ok(tb.map(|t| (v, t.delta1, t.delta2)));
-            }
-            _ => prev = x,
-        }
-    }
-    Ok(None)
 }
 
 /// Stage 6: every cluster's pressure re-solved at its stored volume on the new positions
