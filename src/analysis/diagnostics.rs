@@ -67,16 +67,19 @@ pub fn residual_summary(series: &Series, phases: &[&str]) -> Value {
 /// isolated bridges between grains that are not an edge of the network, and how far the run
 /// strained the sample past the 5 % to which the network's fixed topology is held valid
 /// (paper §2.2: "valid up to 4–5 % strain"). Null when dry.
-pub fn liquid_summary(world: &World, series: Option<&Series>) -> Value {
+pub fn liquid_summary(world: &World, series: Option<&Series>, start_phase: u32) -> Value {
     let Some(liq) = &world.liquid else {
         return Value::Null;
     };
-    let max_strain = series.and_then(|s| s.column(EPS_A).ok()).map(|c| {
-        c.iter()
-            .copied()
-            .filter(|x| x.is_finite())
-            .fold(0.0f64, f64::max)
-    });
+    // ε_A of the rows from the phase the liquid (and its network) came in.
+    let max_strain = series
+        .and_then(|s| Some((s.column(EPS_A).ok()?, s.column(PHASE).ok()?)))
+        .map(|(e, ph)| {
+            e.iter()
+                .zip(ph)
+                .filter(|(x, &p)| x.is_finite() && p >= start_phase as f64)
+                .fold(0.0f64, |m, (x, _)| m.max(x.abs()))
+        });
     let network = liq.network.as_ref().map(|n| {
         let t = n.topology();
         let off = liq

@@ -433,7 +433,11 @@ impl Runner {
             "walls": self.wall_names,
             "triaxial": triaxial,
             "i1": i1,
-            "liquid": diagnostics::liquid_summary(&self.world, series.as_ref()),
+            "liquid": diagnostics::liquid_summary(
+                &self.world,
+                series.as_ref(),
+                self.params.liquid.as_ref().map_or(0, |l| l.start_phase),
+            ),
         });
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("json");
