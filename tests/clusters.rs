@@ -172,3 +172,51 @@ fn a_trimer_pulls_its_grains_by_bridges_and_menisci() {
     assert!(sum.norm() < 1e-9 * mf[0].force.norm(), "Σ = {sum:?}");
     assert!(mf[0].force.norm() > 0.0);
 }
+
+/// A bridge rupturing next to a trimer shares its liquid with the trimer (d3: half to each
+/// grain, over that grain's liquid contacts, a member bridge's share to its cluster): the
+/// cluster gains exactly the half of the grain it shares, the departing grain's film the other
+/// half.
+#[test]
+fn a_rupture_beside_a_trimer_feeds_the_cluster() {
+    let h = 3.0f64.sqrt();
+    let c = [1.0, h / 3.0, 0.0];
+    let mut s = Scene::new("feed", 0.01)
+        .table("[liquid]\nfilm_volume = 0.08\nwall_exclusion_radii = 0.0\n");
+    for p in [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, h, 0.0]] {
+        s = s.grain(p, 1.0, "fixed = true");
+    }
+    for z in [3.0, -3.0] {
+        s = s.grain([c[0], c[1], z], 1.0, "fixed = true");
+    }
+    // Grain 5 touches grain 0 from outside the triangle and leaves.
+    s = s.grain([-2.0, 0.0, 0.0], 1.0, "vel = [-5.0, 0.0, 0.0]");
+    let (mut w, p, mut ws) = setup(&s.phase("go", 100).toml());
+    w.particles.vel[5] = wetgran::math::Vec3::zeros();
+    advance(&mut w, &p, &mut ws, 2);
+    let l = liquid(&w);
+    assert_eq!(l.clusters.len(), 1, "{:?}", l.clusters);
+    let key = wetgran::world::contact_key(0, 5);
+    let b = *l.bridges.iter().find(|b| b.key == key).expect("bridge 0–5");
+    let (v_cluster, film5, total) = (l.clusters[0].volume, l.film[5], l.total);
+    w.particles.vel[5] = wetgran::math::Vec3::new(-5.0, 0.0, 0.0);
+    let mut ruptured = false;
+    for _ in 0..50 {
+        advance(&mut w, &p, &mut ws, 1);
+        if !liquid(&w).bridges.iter().any(|x| x.key == key) {
+            ruptured = true;
+            break;
+        }
+    }
+    assert!(ruptured, "the bridge must rupture");
+    let l = liquid(&w);
+    assert_eq!(l.clusters.len(), 1);
+    let got = l.clusters[0].volume - v_cluster;
+    assert!(
+        (got - 0.5 * b.volume).abs() < 1e-15,
+        "cluster gained {got}, half the bridge is {}",
+        0.5 * b.volume
+    );
+    assert!((l.film[5] - (film5 + 0.5 * b.volume)).abs() < 1e-15);
+    assert!((l.volume() - total).abs() <= 1e-12 * total);
+}

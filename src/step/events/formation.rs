@@ -8,8 +8,8 @@
 //! [`SEED_VOLUME`] R³ taken equally from the two grains' other bridges, and does not form if
 //! they have none or any of them holds no more than its share.
 //!
-//! Candidates: this step's contact pairs without a bridge, in key order, counted per grain
-//! first (the n above).
+//! Candidates: this step's contact pairs without a bridge (isolated, or a cluster's member),
+//! in key order, counted per grain first (the n above).
 
 use super::record::{bridge_after, bridge_before};
 use super::{Context, Criterion, Event, Rule, State};
@@ -51,6 +51,13 @@ impl Rule for Scratch {
             let (i, j) = (i as usize, j as usize);
             if j >= n || st.adj.has_alive(&st.liq.bridges, key) {
                 continue;
+            }
+            // A member bridge of a cluster is already liquid (its volume is the cluster's).
+            if let Some(laws) = &cx.laws {
+                let e = laws.pores.topology().find_edge(i as u32, j as u32);
+                if e.is_some_and(|e| st.owners.edge_cluster[e as usize] != super::owners::NONE) {
+                    continue;
+                }
             }
             // "At contact": the pair carried a contact impulse in this step (CD closes
             // contacts to first order only, so the geometric gap of a moving contact can be

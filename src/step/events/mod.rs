@@ -400,6 +400,15 @@ pub fn sweeps(
         if res.applied == before {
             return Ok(false);
         }
+        // Events changed volumes (a rupture shares liquid with clusters): every cluster's
+        // pressure is re-solved before the next sweep tests it.
+        if let Some(laws) = &cx.laws {
+            for c in &mut st.liq.clusters {
+                let (dp, clamp) = laws.solve(cx.world, &c.faces, &[], c.volume)?;
+                c.pressure = dp;
+                c.clamp = clamp;
+            }
+        }
         if sweep + 1 == cap {
             st.stats.sweep_cap_reached = true;
         }
