@@ -243,9 +243,17 @@ fn write_run(root: &Path, name: &str, r: &Run) -> PathBuf {
     let dir = root.join(name);
     std::fs::create_dir_all(&dir).unwrap();
     // Compaction rows (phase 0) without strain values, then the shear phase up to 4 %.
-    let mut csv = String::from("step,time,phase,phi,eps_a,eps_v,sigma1,sigma3,q,z\n");
+    // A wet run's series also counts its liquid structures.
+    let wet = r.liquid.is_some_and(|w| w > 0.0);
+    let morph = if wet {
+        ",bridges,trimers,pentamers,heptamers,larger_clusters"
+    } else {
+        ""
+    };
+    let mut csv = format!("step,time,phase,phi,eps_a,eps_v,sigma1,sigma3,q,z{morph}\n");
     for k in 0..5 {
-        csv.push_str(&format!("{k},{},0,0.58,,,,,,5.9\n", k as f64 * 0.1));
+        let m = if wet { ",0,0,0,0,0" } else { "" };
+        csv.push_str(&format!("{k},{},0,0.58,,,,,,5.9{m}\n", k as f64 * 0.1));
     }
     for k in 0..=400 {
         let ea = k as f64 * 1e-4;
@@ -253,8 +261,13 @@ fn write_run(root: &Path, name: &str, r: &Run) -> PathBuf {
         let q = r.q_max * (1.0 - (-ea / 0.004).exp()) * (1.0 + wiggle);
         let lc = r.liquid.unwrap_or(0.0);
         let ev = -0.4 * ea + (40.0 - 0.3 * r.sigma3 + 50.0 * lc) * ea * ea;
+        let m = if wet {
+            format!(",{},{},{},{},{}", 200 - k / 4, 10 + k / 40, 5, 2, k / 100)
+        } else {
+            String::new()
+        };
         csv.push_str(&format!(
-            "{},{},1,0.6,{ea},{ev},{},{},{q},6.1\n",
+            "{},{},1,0.6,{ea},{ev},{},{},{q},6.1{m}\n",
             5 + k,
             0.5 + k as f64,
             r.sigma3 + q,
@@ -437,6 +450,14 @@ fn plot_cli_end_to_end() {
     plot::run(&cli.args).unwrap();
     assert_png(&dirs[0].join("q_eps.png"), 1200, 800);
     assert_png(&dirs[0].join("epsv_eps.png"), 1200, 800);
+    // A dry run has no liquid structures to draw; a wet one has.
+    assert!(!dirs[0].join("clusters_eps.png").exists());
+    plot::run(&plot::Args {
+        runs: vec![dirs[1].clone()],
+        out: None,
+    })
+    .unwrap();
+    assert_png(&dirs[1].join("clusters_eps.png"), 1200, 800);
     // Several: --out (created); a long folder name is shortened in the legend.
     let mut dirs = dirs;
     let long = Run {

@@ -5,7 +5,9 @@
 //!
 //! * `q_eps.png`: deviatoric stress q = σ₁ − σ₃ against axial strain ε_A (in %), one curve per
 //!   run, the q_max averaging window shaded and each run's q_max drawn as a dashed level over it;
-//! * `epsv_eps.png`: volumetric strain ε_V (in %) against ε_A (in %).
+//! * `epsv_eps.png`: volumetric strain ε_V (in %) against ε_A (in %);
+//! * `clusters_eps.png` (wet runs whose series has the morphology columns): the number of
+//!   isolated bridges, trimers, pentamers, heptamers and larger clusters against ε_A (in %).
 //!
 //! Every row of `series.csv` with finite `eps_a` and `q` (resp. `eps_v`) is plotted; σ₃ in the
 //! legend and the window come from `summary.json`'s `triaxial` block. The written paths are
@@ -30,6 +32,16 @@ pub struct Args {
 /// File names written into the output folder.
 pub const Q_PLOT: &str = "q_eps.png";
 pub const EPSV_PLOT: &str = "epsv_eps.png";
+pub const CLUSTERS_PLOT: &str = "clusters_eps.png";
+
+/// The morphology columns and their legend names.
+const MORPHOLOGY: [(&str, &str); 5] = [
+    ("bridges", "isolated bridges"),
+    ("trimers", "trimers"),
+    ("pentamers", "pentamers"),
+    ("heptamers", "heptamers"),
+    ("larger_clusters", "larger clusters"),
+];
 
 struct RunCurves {
     label: String,
@@ -37,6 +49,8 @@ struct RunCurves {
     epsv: Vec<(f64, f64)>,
     window: (f64, f64),
     q_max: f64,
+    /// Counts per morphology against ε_A (%), when the series has them.
+    morphology: Vec<(&'static str, Vec<(f64, f64)>)>,
 }
 
 /// Index of the triaxial shear phase in the run's resolved scenario (the `phase` column of
@@ -76,6 +90,22 @@ fn load(dir: &std::path::Path) -> Result<RunCurves> {
         );
     }
     let epsv = pairs(EPS_A, EPS_V, 100.0, 100.0)?;
+    let names: Vec<&str> = MORPHOLOGY.iter().map(|m| m.0).collect();
+    let morphology = match read_series(&path, &names) {
+        Ok(m) => {
+            let mut out = Vec::new();
+            for (col, label) in MORPHOLOGY {
+                let (xs, ys) = (s.column(EPS_A)?, m.column(col)?);
+                let pts = (0..xs.len().min(ys.len()))
+                    .filter(|&k| keep(k) && xs[k].is_finite() && ys[k].is_finite())
+                    .map(|k| (100.0 * xs[k], ys[k]))
+                    .collect();
+                out.push((label, pts));
+            }
+            out
+        }
+        Err(_) => Vec::new(),
+    };
     let t = &summary.triaxial;
     Ok(RunCurves {
         label: format!("{}\nσ₃ = {}", run_name(dir), fmt_num(t.sigma3)),
@@ -83,6 +113,7 @@ fn load(dir: &std::path::Path) -> Result<RunCurves> {
         epsv,
         window: t.window.unwrap_or(DEFAULT_WINDOW),
         q_max: t.q_max,
+        morphology,
     })
 }
 
@@ -152,5 +183,35 @@ pub fn run(args: &Args) -> Result<()> {
     let v_path = out.join(EPSV_PLOT);
     line_chart(&v_path, &epsv_chart)?;
     crate::outln!("{}", v_path.display());
+    if runs.iter().any(|r| !r.morphology.is_empty()) {
+        let several = runs.len() > 1;
+        let curves = runs
+            .iter()
+            .flat_map(|r| {
+                r.morphology.iter().map(move |(label, pts)| Curve {
+                    label: if several {
+                        format!("{}: {label}", r.label.lines().next().unwrap_or(""))
+                    } else {
+                        label.to_string()
+                    },
+                    points: pts.clone(),
+                    level: None,
+                })
+            })
+            .collect();
+        let chart = LineChart {
+            title: "Liquid structures vs axial strain".to_string(),
+            x_label: "axial strain ε_A [%]".to_string(),
+            y_label: "number of structures".to_string(),
+            curves,
+            bands: Vec::new(),
+            band_label: String::new(),
+            level_label: String::new(),
+            include_zero: true,
+        };
+        let c_path = out.join(CLUSTERS_PLOT);
+        line_chart(&c_path, &chart)?;
+        crate::outln!("{}", c_path.display());
+    }
     Ok(())
 }
