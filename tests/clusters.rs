@@ -220,3 +220,56 @@ fn a_rupture_beside_a_trimer_feeds_the_cluster() {
     assert!((l.film[5] - (film5 + 0.5 * b.volume)).abs() < 1e-15);
     assert!((l.volume() - total).abs() <= 1e-12 * total);
 }
+
+/// A run of the trimer scene logs the bridges' formation and the trimer's birth (i1); each
+/// replays bit for bit from the keyframes, and the trimer's history follows its lineage back to
+/// the three bridges.
+#[test]
+fn cluster_events_replay_and_have_a_history() {
+    let h = 3.0f64.sqrt();
+    let c = [1.0, h / 3.0, 0.0];
+    let mut s = Scene::new("feed-run", 0.01).table(
+        "[liquid]\nfilm_volume = 0.08\nwall_exclusion_radii = 0.0\n\
+         [output]\nseries_every = 5\ncheckpoint_every = 10\nkeyframe_seconds = 0.0\n",
+    );
+    for p in [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, h, 0.0]] {
+        s = s.grain(p, 1.0, "fixed = true");
+    }
+    for z in [3.0, -3.0] {
+        s = s.grain([c[0], c[1], z], 1.0, "fixed = true");
+    }
+    let sc = wetgran::scenario::Scenario::parse(&s.phase("go", 30).toml(), "feed-run").unwrap();
+    let dir = temp_dir("cluster-events");
+    let out = wetgran::run::Runner::new(sc, &dir)
+        .unwrap()
+        .run(&Default::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(out.finished);
+    let log = wetgran::io::event_log::read(&dir.join(wetgran::io::event_log::FILE_NAME)).unwrap();
+    use wetgran::step::events::Criterion;
+    let i1 = log
+        .records
+        .iter()
+        .find(|r| r.criterion == Criterion::I1)
+        .expect("a trimer forms");
+    assert_eq!(i1.before.len(), 3, "three bridges merge: {i1:?}");
+    assert_eq!(i1.after.len(), 1);
+    assert_eq!((i1.after[0].bridges, i1.after[0].menisci), (3, 2));
+    let trimer = i1.after[0].id;
+    for r in &log.records {
+        let back = wetgran::cli::replay::replay(&dir, r.id).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(back.record.id, r.id);
+    }
+    // The history of the trimer reaches back through its parents to their formation.
+    let lineage = wetgran::cli::history::lineage(&log, trimer);
+    for b in &i1.before {
+        assert!(lineage.contains(&b.id), "parent {} in {lineage:?}", b.id);
+    }
+    let rows = wetgran::cli::history::history(&log, trimer, &[]).unwrap();
+    assert!(
+        rows.len() >= 4,
+        "three formations and the birth: {}",
+        rows.len()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,10 +7,11 @@
 //! record must equal the stored one byte for byte — a mismatch is an error. Writes
 //! `event.json` (the record, the keyframe, the structures involved before and after) and
 //! `before.vtu` / `after.vtu` (the grains involved and their neighbours within 2 R, with
-//! the bridges among them) into `--out` (default `RUN_DIR/replay/event_ID`).
+//! the bridges among them, and the clusters' filled throats and member bridges coloured by
+//! `structure_id`) into `--out` (default `RUN_DIR/replay/event_ID`).
 use crate::io::archive::{self, Keyframe};
 use crate::io::event_log;
-use crate::io::vtk::{DataValues, UnstructuredGrid, VTK_LINE, VTK_VERTEX};
+use crate::io::vtk::{DataValues, UnstructuredGrid, VTK_LINE, VTK_TRIANGLE, VTK_VERTEX};
 use crate::params::Params;
 use crate::scenario::Scenario;
 use crate::step::events::{Collect, Discard, Event};
@@ -162,7 +163,28 @@ fn local(world: &World, near: &[u32], rec: &Event) -> serde_json::Value {
                 "involved": rec.touches_structure(b.id)})
         })
         .collect();
-    serde_json::json!({"step": world.clock.step, "grains": films, "bridges": bridges})
+    let clusters: Vec<_> = liq
+        .and_then(|l| l.network.as_ref().map(|n| (l, n)))
+        .map(|(l, n)| {
+            l.clusters
+                .iter()
+                .filter(|c| {
+                    c.faces.iter().any(|&f| {
+                        n.topology().faces[f as usize]
+                            .iter()
+                            .any(|v| near.binary_search(v).is_ok())
+                    })
+                })
+                .map(|c| {
+                    serde_json::json!({"id": c.id, "volume": c.volume, "pressure": c.pressure,
+                        "faces": c.faces, "member_bridges": c.member_bridges(n.topology()),
+                        "involved": rec.touches_structure(c.id)})
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    serde_json::json!({"step": world.clock.step, "grains": films, "bridges": bridges,
+        "clusters": clusters})
 }
 
 fn vtu(world: &World, near: &[u32], rec: &Event, path: &Path) -> Result<()> {
@@ -190,6 +212,37 @@ fn vtu(world: &World, near: &[u32], rec: &Event, path: &Path) -> Result<()> {
             sid.push(b.id as f64);
             vol.push(b.volume);
             inv.push(rec.touches_structure(b.id) as u8);
+        }
+    }
+    // Clusters: each filled throat a triangle and each member bridge a line, both with the
+    // cluster's id (colour by structure_id) and volume.
+    if let Some((l, net)) = liq.and_then(|l| l.network.as_ref().map(|n| (l, n))) {
+        let topo = net.topology();
+        for c in &l.clusters {
+            let mut edges: Vec<[u32; 2]> = Vec::new();
+            for &f in &c.faces {
+                let g = topo.faces[f as usize];
+                let Some(k) = g
+                    .iter()
+                    .map(|v| near.binary_search(v).ok().map(|k| k as u32))
+                    .collect::<Option<Vec<u32>>>()
+                else {
+                    continue;
+                };
+                grid.push_cell(VTK_TRIANGLE, &k);
+                edges.extend([[k[0], k[1]], [k[0], k[2]], [k[1], k[2]]]);
+                sid.push(c.id as f64);
+                vol.push(c.volume);
+                inv.push(rec.touches_structure(c.id) as u8);
+            }
+            edges.sort_unstable();
+            edges.dedup();
+            for e in edges {
+                grid.push_cell(VTK_LINE, &e);
+                sid.push(c.id as f64);
+                vol.push(c.volume);
+                inv.push(rec.touches_structure(c.id) as u8);
+            }
         }
     }
     let radius: Vec<f64> = near.iter().map(|&g| p.radius[g as usize]).collect();
