@@ -2,7 +2,8 @@
 //!
 //! Reads sphere centres and radii, builds the Delaunay pore network and writes
 //! `network.vtu` (cells with pore data), `throats.vtu` (faces with throat data), `cells.csv`
-//! and `summary.json`. Loading is separate from the work ([`run_on_spheres`]) so another source
+//! and `summary.json`; for a wet checkpoint (any keyframe of a run) also `liquid.vtu`, its
+//! films, bridges and clusters ([`liquid_grid`]). Loading is separate from the work ([`run_on_spheres`]) so another source
 //! (a simulation checkpoint) can feed the same pipeline.
 
 pub use crate::io::sphere_file::{
@@ -157,8 +158,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let magic = crate::io::checkpoint::MAGIC;
     // A checkpoint cut inside its magic bytes is a truncated checkpoint, not a sphere table.
     let checkpoint = bytes.starts_with(magic) || (!bytes.is_empty() && magic.starts_with(&bytes));
+    let mut liquid_vtu = None;
     let (s, mut walls, origin) = if checkpoint {
         let ck = crate::io::checkpoint::decode(&bytes, &args.spheres.display().to_string())?;
+        liquid_vtu = ck.world.liquid.is_some().then(|| liquid_grid(&ck.world));
         let p = ck.world.particles;
         let walls: Vec<WallPlane> = ck
             .world
@@ -198,6 +201,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     for w in &summary.warnings {
         eprintln!("wetgran: warning: {}: {w}", args.spheres.display());
+    }
+    if let Some(grid) = liquid_vtu {
+        let path = args.out.join("liquid.vtu");
+        grid?.write_file(&path)?;
+        crate::outln!("{}", path.display());
     }
     crate::outln!(
         "{} grains -> {} cells; hull volume {:.6}, grain volume in the hull {:.6}, pore volume \
@@ -531,4 +539,67 @@ fn write_outputs(
         source: std::io::Error::other(e),
     })?;
     std::fs::write(&tmps[3], json.as_bytes()).map_err(io_error(&tmps[3]))
+}
+
+/// The liquid of a checkpoint for ParaView (`liquid.vtu`): the grains as vertices (point data
+/// radius and film), isolated bridges as lines, and each cluster's filled throats as triangles
+/// and member bridges as lines; cell data `structure_id` (colour clusters by it), `volume`
+/// (a cluster's whole volume on each of its cells), `pressure` (a cluster's ΔP; 0 on grains and
+/// isolated bridges, whose pressure the default law does not give) and `kind`
+/// (0 grain, 1 isolated bridge, 2 member bridge, 3 filled throat), all on the saved topology.
+pub fn liquid_grid(world: &crate::world::World) -> anyhow::Result<UnstructuredGrid> {
+    use crate::io::vtk::{VTK_LINE, VTK_VERTEX};
+    let p = &world.particles;
+    let points = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
+    let mut grid = UnstructuredGrid::new(points);
+    let (mut sid, mut vol, mut pres, mut kind) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let Some(liq) = &world.liquid else {
+        anyhow::bail!("the checkpoint holds no liquid");
+    };
+    for g in 0..p.len() as u32 {
+        grid.push_cell(VTK_VERTEX, &[g]);
+        sid.push(0.0);
+        vol.push(liq.film[g as usize]);
+        pres.push(0.0);
+        kind.push(0u8);
+    }
+    for b in &liq.bridges {
+        let (i, j) = crate::world::split_key(b.key);
+        grid.push_cell(VTK_LINE, &[i, j]);
+        sid.push(b.id as f64);
+        vol.push(b.volume);
+        pres.push(0.0);
+        kind.push(1);
+    }
+    if let Some(net) = &liq.network {
+        let topo = net.topology();
+        for c in &liq.clusters {
+            let mut edges: Vec<[u32; 2]> = Vec::new();
+            for &f in &c.faces {
+                let [a, b, d] = topo.faces[f as usize];
+                grid.push_cell(VTK_TRIANGLE, &[a, b, d]);
+                edges.extend([[a, b], [a, d], [b, d]]);
+                sid.push(c.id as f64);
+                vol.push(c.volume);
+                pres.push(c.pressure);
+                kind.push(3);
+            }
+            edges.sort_unstable();
+            edges.dedup();
+            for e in edges {
+                grid.push_cell(VTK_LINE, &e);
+                sid.push(c.id as f64);
+                vol.push(c.volume);
+                pres.push(c.pressure);
+                kind.push(2);
+            }
+        }
+    }
+    grid.add_point_data_f64("radius", p.radius.clone())?;
+    grid.add_point_data_f64("film", liq.film.clone())?;
+    grid.add_cell_data_f64("structure_id", sid)?;
+    grid.add_cell_data_f64("volume", vol)?;
+    grid.add_cell_data_f64("pressure", pres)?;
+    grid.add_cell_data("kind", 1, DataValues::U8(kind))?;
+    Ok(grid)
 }
