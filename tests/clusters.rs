@@ -273,3 +273,22 @@ fn cluster_events_replay_and_have_a_history() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Criterion i1 for touching equal spheres fires when the caps of two bridges meet at 60°,
+/// i.e. at δ = 30° (V_b ≈ 0.0625 R³ at contact, θ = 5°, liquid_model.md §6 i1): bridges of
+/// 0.060 R³ stay isolated, bridges of 0.066 R³ form the trimer.
+#[test]
+fn i1_fires_where_the_caps_meet() {
+    for (film, trimer) in [(0.060, false), (0.066, true)] {
+        let (mut w, p, mut ws) = setup(&triangle(film));
+        advance(&mut w, &p, &mut ws, 3);
+        let l = liquid(&w);
+        assert_eq!(
+            l.clusters.len() == 1,
+            trimer,
+            "film {film}: {:?}",
+            l.clusters
+        );
+        assert_eq!(l.bridges.len(), if trimer { 0 } else { 3 });
+    }
+}
