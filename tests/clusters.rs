@@ -103,6 +103,13 @@ fn a_clusters_pressure_gives_back_its_volume() {
         let back = with_laws(&w, &p, &mut ws, |laws| {
             let (dp, clamp) = laws.solve(&w, &c.faces, &[], v).unwrap();
             assert_eq!(clamp, wetgran::world::Clamp::Solved, "V = {v}");
+            // From a nearby guess (the step's warm start) and from a far one: the same root.
+            for guess in [dp * (1.0 + 1e-5), dp * 3.0, -0.5] {
+                let (dw, cw) = laws.solve_near(&w, &c.faces, &[], v, Some(guess)).unwrap();
+                assert_eq!(cw, clamp);
+                let back = laws.cluster_volume(&w, &c.faces, dw).unwrap();
+                assert!((back - v).abs() <= 1e-12 * v, "V = {v} from {guess}: {back}");
+            }
             laws.cluster_volume(&w, &c.faces, dp).unwrap()
         });
         assert!((back - v).abs() <= 1e-12 * v, "V = {v}: back {back}");

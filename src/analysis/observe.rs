@@ -210,8 +210,10 @@ pub fn liquid_counts(world: &World) -> LiquidCounts {
         v += c.volume;
         out.largest = out.largest.max(c.volume);
     }
-    if liq.total > 0.0 {
-        out.cluster_fraction = v / liq.total;
+    // Of the liquid put in so far (a condensation stopped part-way has some still pending).
+    let put_in = liq.total - liq.pending;
+    if put_in > 0.0 {
+        out.cluster_fraction = v / put_in;
     }
     out
 }

@@ -63,7 +63,8 @@ pub fn condense(
         }
         st.liq.pending = if last { 0.0 } else { st.liq.pending - added };
         for c in &mut st.liq.clusters {
-            let (dp, clamp) = laws.solve(cx.world, &c.faces, &[], c.volume)?;
+            let guess = (c.clamp == crate::world::Clamp::Solved).then_some(c.pressure);
+            let (dp, clamp) = laws.solve_near(cx.world, &c.faces, &[], c.volume, guess)?;
             c.pressure = dp;
             c.clamp = clamp;
         }

@@ -404,7 +404,8 @@ pub fn sweeps(
         // pressure is re-solved before the next sweep tests it.
         if let Some(laws) = &cx.laws {
             for c in &mut st.liq.clusters {
-                let (dp, clamp) = laws.solve(cx.world, &c.faces, &[], c.volume)?;
+                let guess = (c.clamp == crate::world::Clamp::Solved).then_some(c.pressure);
+            let (dp, clamp) = laws.solve_near(cx.world, &c.faces, &[], c.volume, guess)?;
                 c.pressure = dp;
                 c.clamp = clamp;
             }

@@ -227,6 +227,22 @@ impl<'a> Laws<'a> {
         extra: &[(usize, usize)],
         volume: f64,
     ) -> Result<(f64, Clamp), BridgeError> {
+        self.solve_near(world, faces, extra, volume, None)
+    }
+
+    /// [`Laws::solve`] starting from the cluster's last pressure `guess`: a bracket of
+    /// ±1e-4 in ln R_men around it, widened ×16 up to three times, then the whole range. The
+    /// grains move little in a step, so the root is usually inside the first bracket and
+    /// Brent needs a few evaluations instead of ≈ 40 over the whole range (the same root to
+    /// its tolerance; deterministic, since the guess is saved state).
+    pub fn solve_near(
+        &self,
+        world: &World,
+        faces: &[u32],
+        extra: &[(usize, usize)],
+        volume: f64,
+        guess: Option<f64>,
+    ) -> Result<(f64, Clamp), BridgeError> {
         let (rmin, rmax) = if faces.is_empty() {
             let p = &world.particles;
             extra
@@ -247,6 +263,29 @@ impl<'a> Laws<'a> {
         };
         let (x_lo, x_hi) = (ln(rmin / 100.0), ln(5.0 * rmax));
         let at = |x: f64| self.pressure_of(crate::math::exp(x));
+        if let Some(g) = guess.filter(|g| g.is_finite() && *g < 0.0) {
+            let x0 = ln(self.r_men(g));
+            let mut h = 1e-4;
+            for _ in 0..4 {
+                let (a, b) = ((x0 - h).max(x_lo), (x0 + h).min(x_hi));
+                if a < b {
+                    let (fa, fb) = (total(at(a))? - volume, total(at(b))? - volume);
+                    if fa < 0.0 && fb > 0.0 {
+                        let x = crate::math::roots::brent_root(
+                            |x| total(at(x)).map(|v| v - volume),
+                            a,
+                            b,
+                            fa,
+                            fb,
+                            1e-15,
+                            200,
+                        )?;
+                        return Ok((at(x), Clamp::Solved));
+                    }
+                }
+                h *= 16.0;
+            }
+        }
         let f_hi = total(at(x_hi))? - volume;
         if f_hi <= 0.0 {
             return Ok((at(x_hi), Clamp::OverFull));
@@ -327,7 +366,8 @@ pub fn resolve_all(world: &mut World, laws: &Laws) -> Result<u32, BridgeError> {
     let mut clamped = 0;
     let mut r = Ok(());
     for c in &mut liq.clusters {
-        match laws.solve(world, &c.faces, &[], c.volume) {
+        let guess = (c.clamp == Clamp::Solved).then_some(c.pressure);
+        match laws.solve_near(world, &c.faces, &[], c.volume, guess) {
             Ok((p, clamp)) => {
                 c.pressure = p;
                 c.clamp = clamp;
