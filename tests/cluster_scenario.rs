@@ -14,7 +14,10 @@ use wetgran::world::World;
 /// the threaded solve needs.
 fn scenario() -> wetgran::scenario::Scenario {
     wetgran::scenario::Scenario::load_with_overrides(
-        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/clusters_small.toml")),
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/clusters_small.toml"
+        )),
         &[
             "phases.shear.stop.axial_strain=0.004".to_string(),
             "solver.order=\"coloured\"".to_string(),
@@ -51,7 +54,9 @@ fn shear(threads: u32, resume_at: Option<u64>) -> (Vec<[u8; 32]>, World) {
         if resume_at == Some(k) {
             let h = wetgran::io::checkpoint::header_for(&w, "clusters", "hash", "shear");
             let bytes = wetgran::io::checkpoint::encode(&h, &w, "");
-            w = wetgran::io::checkpoint::decode(&bytes, "mem").unwrap().world;
+            w = wetgran::io::checkpoint::decode(&bytes, "mem")
+                .unwrap()
+                .world;
             ws = wetgran::step::Workspace::default();
         }
         wetgran::step::step(&mut w, &p, &mut ws).unwrap_or_else(|e| panic!("{e}"));
