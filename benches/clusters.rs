@@ -7,9 +7,9 @@
 //! for every case of the shear (z_min fixed, z_max at constant strain rate):
 //! 1. the liquid put in at a high target with `pore_filling = "stop"`: the criterion that fires
 //!    and the W_c reached, with the bridges and clusters then;
-//! 2. K shear steps dry, and wet at 0.98 × that W_c with `pore_filling = "pin"`, the first
-//!    shear step (the wetting) timed apart: per-stage seconds, per-step mean, the liquid
-//!    stages' share and wet/dry.
+//! 2. K shear steps dry, and wet at 0.98, 1.0 and 1.2 × that W_c with `pore_filling = "pin"`,
+//!    the first shear step (the wetting) timed apart: per-stage seconds, per-step mean, the
+//!    liquid stages' share and wet/dry.
 
 use std::time::Instant;
 use wetgran::analysis::observe::{coordination, liquid_counts};
