@@ -108,7 +108,10 @@ fn a_clusters_pressure_gives_back_its_volume() {
                 let (dw, cw) = laws.solve_near(&w, &c.faces, &[], v, Some(guess)).unwrap();
                 assert_eq!(cw, clamp);
                 let back = laws.cluster_volume(&w, &c.faces, dw).unwrap();
-                assert!((back - v).abs() <= 1e-12 * v, "V = {v} from {guess}: {back}");
+                assert!(
+                    (back - v).abs() <= 1e-12 * v,
+                    "V = {v} from {guess}: {back}"
+                );
             }
             laws.cluster_volume(&w, &c.faces, dp).unwrap()
         });

@@ -405,7 +405,7 @@ pub fn sweeps(
         if let Some(laws) = &cx.laws {
             for c in &mut st.liq.clusters {
                 let guess = (c.clamp == crate::world::Clamp::Solved).then_some(c.pressure);
-            let (dp, clamp) = laws.solve_near(cx.world, &c.faces, &[], c.volume, guess)?;
+                let (dp, clamp) = laws.solve_near(cx.world, &c.faces, &[], c.volume, guess)?;
                 c.pressure = dp;
                 c.clamp = clamp;
             }
