@@ -571,29 +571,13 @@ pub fn liquid_grid(world: &crate::world::World) -> anyhow::Result<UnstructuredGr
         pres.push(0.0);
         kind.push(1);
     }
-    if let Some(net) = &liq.network {
-        let topo = net.topology();
-        for c in &liq.clusters {
-            let mut edges: Vec<[u32; 2]> = Vec::new();
-            for &f in &c.faces {
-                let [a, b, d] = topo.faces[f as usize];
-                grid.push_cell(VTK_TRIANGLE, &[a, b, d]);
-                edges.extend([[a, b], [a, d], [b, d]]);
-                sid.push(c.id as f64);
-                vol.push(c.volume);
-                pres.push(c.pressure);
-                kind.push(3);
-            }
-            edges.sort_unstable();
-            edges.dedup();
-            for e in edges {
-                grid.push_cell(VTK_LINE, &e);
-                sid.push(c.id as f64);
-                vol.push(c.volume);
-                pres.push(c.pressure);
-                kind.push(2);
-            }
-        }
+    for (ty, ids, k) in crate::io::vtk::cluster_cells(liq, Some) {
+        let c = &liq.clusters[k];
+        grid.push_cell(ty, &ids);
+        sid.push(c.id as f64);
+        vol.push(c.volume);
+        pres.push(c.pressure);
+        kind.push(if ty == VTK_TRIANGLE { 3 } else { 2 });
     }
     grid.add_point_data_f64("radius", p.radius.clone())?;
     grid.add_point_data_f64("film", liq.film.clone())?;

@@ -11,7 +11,7 @@
 //! `structure_id`) into `--out` (default `RUN_DIR/replay/event_ID`).
 use crate::io::archive::{self, Keyframe};
 use crate::io::event_log;
-use crate::io::vtk::{DataValues, UnstructuredGrid, VTK_LINE, VTK_TRIANGLE, VTK_VERTEX};
+use crate::io::vtk::{DataValues, UnstructuredGrid, VTK_LINE, VTK_VERTEX};
 use crate::params::Params;
 use crate::scenario::Scenario;
 use crate::step::events::{Collect, Discard, Event};
@@ -216,33 +216,14 @@ fn vtu(world: &World, near: &[u32], rec: &Event, path: &Path) -> Result<()> {
     }
     // Clusters: each filled throat a triangle and each member bridge a line, both with the
     // cluster's id (colour by structure_id) and volume.
-    if let Some((l, net)) = liq.and_then(|l| l.network.as_ref().map(|n| (l, n))) {
-        let topo = net.topology();
-        for c in &l.clusters {
-            let mut edges: Vec<[u32; 2]> = Vec::new();
-            for &f in &c.faces {
-                let g = topo.faces[f as usize];
-                let Some(k) = g
-                    .iter()
-                    .map(|v| near.binary_search(v).ok().map(|k| k as u32))
-                    .collect::<Option<Vec<u32>>>()
-                else {
-                    continue;
-                };
-                grid.push_cell(VTK_TRIANGLE, &k);
-                edges.extend([[k[0], k[1]], [k[0], k[2]], [k[1], k[2]]]);
-                sid.push(c.id as f64);
-                vol.push(c.volume);
-                inv.push(rec.touches_structure(c.id) as u8);
-            }
-            edges.sort_unstable();
-            edges.dedup();
-            for e in edges {
-                grid.push_cell(VTK_LINE, &e);
-                sid.push(c.id as f64);
-                vol.push(c.volume);
-                inv.push(rec.touches_structure(c.id) as u8);
-            }
+    if let Some(l) = liq {
+        let point = |v: u32| near.binary_search(&v).ok().map(|k| k as u32);
+        for (ty, ids, k) in crate::io::vtk::cluster_cells(l, point) {
+            let c = &l.clusters[k];
+            grid.push_cell(ty, &ids);
+            sid.push(c.id as f64);
+            vol.push(c.volume);
+            inv.push(rec.touches_structure(c.id) as u8);
         }
     }
     let radius: Vec<f64> = near.iter().map(|&g| p.radius[g as usize]).collect();

@@ -372,3 +372,36 @@ fn write_values(s: &mut String, v: Vals<'_>, per_line: usize) {
         }
     }
 }
+
+/// The cells that draw the liquid clusters: per cluster (index into `liq.clusters`), its
+/// filled throats as triangles and its member bridges (the throats' distinct edges) as lines,
+/// with the grains mapped to point ids by `point` (a throat with an unmapped grain is left
+/// out, with its edges). Cluster by cluster, throats first: the order a grid pushes them in.
+pub fn cluster_cells(
+    liq: &crate::world::Liquid,
+    point: impl Fn(u32) -> Option<u32>,
+) -> Vec<(u8, Vec<u32>, usize)> {
+    let mut out = Vec::new();
+    let Some(net) = &liq.network else {
+        return out;
+    };
+    let topo = net.topology();
+    for (k, c) in liq.clusters.iter().enumerate() {
+        let mut edges: Vec<[u32; 2]> = Vec::new();
+        for &f in &c.faces {
+            let Some(ids) = topo.faces[f as usize]
+                .iter()
+                .map(|&v| point(v))
+                .collect::<Option<Vec<u32>>>()
+            else {
+                continue;
+            };
+            edges.extend([[ids[0], ids[1]], [ids[0], ids[2]], [ids[1], ids[2]]]);
+            out.push((VTK_TRIANGLE, ids, k));
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        out.extend(edges.into_iter().map(|e| (VTK_LINE, e.to_vec(), k)));
+    }
+    out
+}
