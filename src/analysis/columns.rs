@@ -213,6 +213,9 @@ pub static TABLE: &[Entry] = &[
     one("largest_cluster_volume", "L³", "volume of the largest liquid cluster (0 without clusters)", |r| {
         Cell::Real(r.liquid.largest)
     }),
+    one("event_sweep_cap", "0/1", "1 when the step's instability loop stopped at liquid.event_sweeps with events still firing", |r| {
+        int(r.stats.bridges.unwrap_or_default().sweep_cap_reached as u32)
+    }),
     one("pore_filling_pinned", "0/1", "1 when a pore-filling criterion (i2, i4) holds and its meniscus is held pinned (liquid.pore_filling = \"pin\")", |r| {
         int(r.stats.bridges.unwrap_or_default().pinned)
     }),
@@ -332,7 +335,7 @@ mod tests {
              natural_residual,natural_residual_max,converged,sliding_fraction,max_penetration,\
              Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,\
              non_rattlers,bridges,trimers,pentamers,heptamers,larger_clusters,\
-             cluster_liquid_fraction,largest_cluster_volume,pore_filling_pinned,\
+             cluster_liquid_fraction,largest_cluster_volume,event_sweep_cap,pore_filling_pinned,\
              liquid_volume_error,i1_pairs",
         );
         for w in &walls {
