@@ -69,7 +69,7 @@ pub fn condense(
             c.clamp = clamp;
         }
         sweeps(cx, st, rules, res)?;
-        st.owners.build(topo, st.liq, &[]);
+        st.owners.build(laws.pores.shared_topology(), st.liq, &[]);
         let stop = cx.liquid.clusters.pore_filling == crate::params::PoreFilling::Stop;
         if let Some(mut hit) = imbibition::first(cx, st)?.filter(|_| stop) {
             let put_in = st.liq.volume();

@@ -77,7 +77,7 @@ impl Rule for Scratch {
             {
                 continue;
             }
-            if face_edges(topo, f).iter().all(|&e| st.owners.wet(e)) {
+            if st.owners.edges_of(f).iter().all(|&e| st.owners.wet(e)) {
                 self.faces.push(f);
             }
         }
@@ -90,7 +90,7 @@ impl Rule for Scratch {
     fn validate(&mut self, cx: &Context, st: &State, f: u32) -> Result<Option<Plan>, BridgeError> {
         let laws = cx.laws.as_ref().expect("i1 runs with the cluster model");
         let topo = laws.pores.topology();
-        let edges = face_edges(topo, f);
+        let edges = st.owners.edges_of(f);
         if st.owners.face_cluster[f as usize] != NONE || !edges.iter().all(|&e| st.owners.wet(e)) {
             return Ok(None);
         }

@@ -341,7 +341,7 @@ fn stages(
         return Ok(true);
     }
     if let Some(laws) = &cx.laws {
-        st.owners.build(laws.pores.topology(), st.liq, &[]);
+        st.owners.build(laws.pores.shared_topology(), st.liq, &[]);
         let hit = imbibition::first(&cx, &st)?;
         match cx.liquid.clusters.pore_filling {
             crate::params::PoreFilling::Stop => st.stats.imbibition = hit,
@@ -377,7 +377,7 @@ pub fn sweeps(
     for sweep in 0..cap {
         let before = res.applied;
         if let Some(laws) = &cx.laws {
-            st.owners.build(laws.pores.topology(), st.liq, &[]);
+            st.owners.build(laws.pores.shared_topology(), st.liq, &[]);
             st.stats.off_network = st.owners.off_network;
             if !res.run(rules.i1, cx, st, rules.event)? {
                 return Ok(true);

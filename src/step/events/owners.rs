@@ -5,6 +5,7 @@
 
 use crate::geometry::delaunay::Triangulation;
 use crate::world::Liquid;
+use std::sync::Arc;
 
 pub const NONE: u32 = u32::MAX;
 
@@ -18,6 +19,10 @@ pub struct Owners {
     pub face_cluster: Vec<u32>,
     /// Isolated bridges that are not an edge of the network (polydisperse packings).
     pub off_network: u32,
+    /// The three edge ids of every face of `cached` (their binary searches were a fifth of a
+    /// wet step's profile). The pointer decides only whether to recompute, never a value.
+    cached: Option<Arc<Triangulation>>,
+    face_edge: Vec<[u32; 3]>,
 }
 
 /// The three edges of face `f` (ids), in the order (v0v1, v0v2, v1v2) of its sorted vertices.
@@ -31,7 +36,14 @@ pub fn face_edges(topo: &Triangulation, f: u32) -> [u32; 3] {
 impl Owners {
     /// From the liquid's bridges (alive ones, `alive[m]`) and clusters (empty face lists are
     /// dead clusters).
-    pub fn build(&mut self, topo: &Triangulation, liq: &Liquid, alive: &[bool]) {
+    pub fn build(&mut self, shared: &Arc<Triangulation>, liq: &Liquid, alive: &[bool]) {
+        if !self.cached.as_ref().is_some_and(|c| Arc::ptr_eq(c, shared)) {
+            self.face_edge = (0..shared.num_faces() as u32)
+                .map(|f| face_edges(shared, f))
+                .collect();
+            self.cached = Some(shared.clone());
+        }
+        let topo: &Triangulation = shared;
         self.edge_bridge.clear();
         self.edge_bridge.resize(topo.num_edges(), NONE);
         self.edge_cluster.clear();
@@ -54,21 +66,26 @@ impl Owners {
         }
     }
 
+    /// The edges of face `f` (after [`Owners::build`]).
+    pub fn edges_of(&self, f: u32) -> [u32; 3] {
+        self.face_edge[f as usize]
+    }
+
     /// Marks `faces` and their edges as cluster `k`'s.
-    pub fn mark(&mut self, topo: &Triangulation, faces: &[u32], k: u32) {
+    pub fn mark(&mut self, _topo: &Triangulation, faces: &[u32], k: u32) {
         for &f in faces {
             self.face_cluster[f as usize] = k;
-            for e in face_edges(topo, f) {
+            for e in self.face_edge[f as usize] {
                 self.edge_cluster[e as usize] = k;
             }
         }
     }
 
     /// Clears `faces` and their edges (a cluster that is being rebuilt).
-    pub fn unmark(&mut self, topo: &Triangulation, faces: &[u32]) {
+    pub fn unmark(&mut self, _topo: &Triangulation, faces: &[u32]) {
         for &f in faces {
             self.face_cluster[f as usize] = NONE;
-            for e in face_edges(topo, f) {
+            for e in self.face_edge[f as usize] {
                 self.edge_cluster[e as usize] = NONE;
             }
         }
