@@ -184,7 +184,7 @@ impl Rule for Scratch {
             );
             e.seal_digest(h);
         }
-        st.owners.unmark(topo, &parent.faces);
+        st.owners.unmark(&parent.faces);
         // The parts at the common pressure: components, then freed bridges.
         let nc = plan.components as usize;
         let mut comp_faces: Vec<Vec<u32>> = vec![Vec::new(); nc];
@@ -249,12 +249,12 @@ impl Rule for Scratch {
                 c.volume = volumes[i];
                 c.pressure = plan.pressure;
                 c.clamp = plan.clamp;
-                st.owners.mark(topo, &c.faces.clone(), k);
+                st.owners.mark(&c.faces, k);
                 children.push(c.id);
             } else {
                 let id = st.liq.new_structure_id();
                 let idx = st.liq.clusters.len() as u32;
-                st.owners.mark(topo, &faces, idx);
+                st.owners.mark(&faces, idx);
                 st.liq.clusters.push(Cluster {
                     id,
                     volume: volumes[i],

@@ -243,7 +243,7 @@ impl Rule for Scratch {
                 st.liq.clusters.len() - 1
             }
         };
-        st.owners.mark(topo, &self.union, slot as u32);
+        st.owners.mark(&self.union, slot as u32);
         st.stats.clusters_formed += 1;
         if let Some(e) = rec {
             let g = topo.faces[f as usize];

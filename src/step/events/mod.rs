@@ -48,8 +48,6 @@ pub struct BridgeStats {
     pub sweep_cap_reached: bool,
     /// Rounds of condensation of the liquid put in (its step only).
     pub condense_rounds: u32,
-    /// Isolated bridges between grains that are not an edge of the pore network.
-    pub off_network: u32,
     /// A criterion that would fill a pore body (i2, i4) holds for a cluster after the loop:
     /// the criterion and the face, with the liquid content reached when it happened while the
     /// liquid was being put in. Filled pores are not modelled yet, so the step stops there.
@@ -378,7 +376,6 @@ pub fn sweeps(
         let before = res.applied;
         if let Some(laws) = &cx.laws {
             st.owners.build(laws.pores.shared_topology(), st.liq, &[]);
-            st.stats.off_network = st.owners.off_network;
             if !res.run(rules.i1, cx, st, rules.event)? {
                 return Ok(true);
             }

@@ -17,8 +17,6 @@ pub struct Owners {
     pub edge_cluster: Vec<u32>,
     /// Per face: index of the cluster that filled it (NONE: not filled).
     pub face_cluster: Vec<u32>,
-    /// Isolated bridges that are not an edge of the network (polydisperse packings).
-    pub off_network: u32,
     /// The three edge ids of every face of `cached` (their binary searches were a fifth of a
     /// wet step's profile). The pointer decides only whether to recompute, never a value.
     cached: Option<Arc<Triangulation>>,
@@ -50,19 +48,18 @@ impl Owners {
         self.edge_cluster.resize(topo.num_edges(), NONE);
         self.face_cluster.clear();
         self.face_cluster.resize(topo.num_faces(), NONE);
-        self.off_network = 0;
         for (m, b) in liq.bridges.iter().enumerate() {
             if !alive.get(m).copied().unwrap_or(true) {
                 continue;
             }
             let (i, j) = crate::world::split_key(b.key);
-            match topo.find_edge(i, j) {
-                Some(e) => self.edge_bridge[e as usize] = m as u32,
-                None => self.off_network += 1,
+            // A bridge off the network (polydisperse packings) has no edge to own.
+            if let Some(e) = topo.find_edge(i, j) {
+                self.edge_bridge[e as usize] = m as u32;
             }
         }
         for (k, c) in liq.clusters.iter().enumerate() {
-            self.mark(topo, &c.faces, k as u32);
+            self.mark(&c.faces, k as u32);
         }
     }
 
@@ -72,7 +69,7 @@ impl Owners {
     }
 
     /// Marks `faces` and their edges as cluster `k`'s.
-    pub fn mark(&mut self, _topo: &Triangulation, faces: &[u32], k: u32) {
+    pub fn mark(&mut self, faces: &[u32], k: u32) {
         for &f in faces {
             self.face_cluster[f as usize] = k;
             for e in self.face_edge[f as usize] {
@@ -82,7 +79,7 @@ impl Owners {
     }
 
     /// Clears `faces` and their edges (a cluster that is being rebuilt).
-    pub fn unmark(&mut self, _topo: &Triangulation, faces: &[u32]) {
+    pub fn unmark(&mut self, faces: &[u32]) {
         for &f in faces {
             self.face_cluster[f as usize] = NONE;
             for e in self.face_edge[f as usize] {
