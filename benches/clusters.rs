@@ -10,6 +10,13 @@
 //! 2. K shear steps dry, and wet at 0.98, 1.0 and 1.2 × that W_c with `pore_filling = "pin"`,
 //!    the first shear step (the wetting) timed apart: per-stage seconds, per-step mean, the
 //!    liquid stages' share and wet/dry.
+//!
+//! `cargo bench --bench clusters -- sweep [wc=0.01,0.03,…] [max_s=SECONDS] [k=STEPS]`: the
+//! condensation with filled pores (`pore_filling = "fill"`) to each liquid content in turn,
+//! from the same settled packing: structures by morphology, the liquid's share in isolated
+//! bridges, the largest cluster, filled and trapped cells, and the time it took; then K shear
+//! steps at the last content reached against K dry ones. A content whose wetting takes longer
+//! than `max_s` (default 3600) ends the sweep.
 
 use std::time::Instant;
 use wetgran::analysis::observe::{coordination, liquid_counts};
@@ -148,10 +155,111 @@ fn shear(name: &str, settled: &World, p: &Params, k: u64) -> (Run, World) {
     (run, w)
 }
 
+/// The condensation with filled pores to each of `contents`, then `k` wet steps at the last.
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    pos: &[[f64; 3]],
+    radius: &[f64],
+    lo: [f64; 3],
+    hi: [f64; 3],
+    settled: &World,
+    dry: &Params,
+    contents: &[f64],
+    max_s: f64,
+    k: u64,
+) {
+    println!(
+        "{:>6} {:>8} {:>7} {:>8} {:>7} {:>6} {:>7} {:>6} {:>6} {:>8} {:>9} {:>7} {:>7} {:>8} {:>9}",
+        "W_c",
+        "time_s",
+        "rounds",
+        "isolated",
+        "trimers",
+        "penta",
+        "hepta",
+        "larger",
+        "tetra",
+        "pore_cl",
+        "bridge_sh",
+        "largest",
+        "filled",
+        "trapped",
+        "refused"
+    );
+    let mut last = None;
+    for &wc in contents {
+        let (_, wet) = params(&scenario(
+            pos,
+            radius,
+            lo,
+            hi,
+            Some(&format!("liquid_content = {wc:?}\npore_filling = \"fill\"")),
+        ));
+        let mut w = settled.clone();
+        let mut ws = Workspace::default();
+        let t = Instant::now();
+        let r = step(&mut w, &wet, &mut ws);
+        let secs = t.elapsed().as_secs_f64();
+        if let Err(e) = r {
+            println!("{wc:>6} wetting failed after {secs:.1} s: {e}");
+            break;
+        }
+        let l = w.liquid.as_ref().expect("wet");
+        let c = liquid_counts(&w);
+        let b = ws.stats.bridges.unwrap_or_default();
+        let in_bridges: f64 = l.bridges.iter().map(|b| b.volume).sum();
+        println!(
+            "{wc:>6} {secs:>8.1} {:>7} {:>8} {:>7} {:>6} {:>7} {:>6} {:>6} {:>8} {:>9.4} {:>7.2} {:>7} {:>8} {:>9}",
+            b.condense_rounds,
+            l.bridges.len(),
+            c.trimers,
+            c.pentamers,
+            c.heptamers,
+            c.larger,
+            c.tetrahedral,
+            c.pore_clusters,
+            in_bridges / l.total,
+            c.largest,
+            c.filled_cells,
+            c.trapped_cells,
+            b.refused_fills
+        );
+        last = Some((wc, wet));
+        if secs > max_s {
+            println!("  the wetting took over max_s = {max_s} s: the sweep ends here");
+            break;
+        }
+    }
+    println!(
+        "W_c = V_liquid / V_void; bridge_sh: the liquid's share in isolated bridges; largest: the \
+         largest cluster's volume (R³); refused: pore-filling criteria holding at cells where \
+         liquid may not live (wall layers, degenerate cells), left pinned"
+    );
+    if let (Some((wc, wet)), true) = (last, k > 0) {
+        let (d, _) = shear("dry", settled, dry, k);
+        let name = format!("wet {wc}");
+        let (r, _) = shear(&name, settled, &wet, k);
+        println!(
+            "K = {k} shear steps: dry {:.3} s, wet at W_c = {wc} {:.3} s (wet/dry {:.3}; goal <= 1.3); \
+             stages wet: {:?}",
+            d.total_s,
+            r.total_s,
+            r.total_s / d.total_s,
+            r.timers
+                .named()
+                .map(|(n, t)| (n, (t.as_secs_f64() * 1000.0).round() / 1000.0))
+        );
+    }
+}
+
 fn main() {
-    let k: u64 = std::env::args()
-        .find_map(|a| a.strip_prefix("k=").map(|v| v.parse().expect("k=STEPS")))
-        .unwrap_or(50);
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |key: &str| {
+        args.iter()
+            .find_map(|a| a.strip_prefix(key).map(str::to_string))
+    };
+    let k: u64 = arg("k=").map_or(50, |v| v.parse().expect("k=STEPS"));
+    let sweep_mode = args.iter().any(|a| a == "sweep");
     let (pos, radius) = load();
     let rmax = radius.iter().cloned().fold(0.0, f64::max);
     let mut lo = [f64::INFINITY; 3];
@@ -186,6 +294,17 @@ fn main() {
         ws.total_sweeps as f64 / SETTLE_STEPS as f64
     );
     let settled = world;
+    if sweep_mode {
+        let contents: Vec<f64> =
+            arg("wc=").map_or(vec![0.01, 0.03, 0.06, 0.12, 0.22, 0.30, 0.40], |v| {
+                v.split(',')
+                    .map(|x| x.parse().expect("wc=W1,W2,…"))
+                    .collect()
+            });
+        let max_s = arg("max_s=").map_or(3600.0, |v| v.parse().expect("max_s=SECONDS"));
+        sweep(&pos, &radius, lo, hi, &settled, &dry, &contents, max_s, k);
+        return;
+    }
 
     // 1. The W_c reached before a pore-filling criterion fires.
     let (_, stop) = params(&scenario(
@@ -193,7 +312,9 @@ fn main() {
         &radius,
         lo,
         hi,
-        Some(&format!("liquid_content = {TARGET:?}")),
+        Some(&format!(
+            "liquid_content = {TARGET:?}\npore_filling = \"stop\""
+        )),
     ));
     let mut w = settled.clone();
     let mut ws = Workspace::default();

@@ -4,6 +4,7 @@
 
 mod common;
 use common::*;
+use wetgran::step::liquid::pressure::Body;
 use wetgran::world::World;
 
 /// Three touching unit grains in an equilateral triangle (the throat), and one grain above and
@@ -45,21 +46,6 @@ fn touching_bridges_form_a_trimer_that_holds_its_volume() {
     eprintln!("trimer pressure {}", c.pressure);
 }
 
-/// The cluster model's laws on the world's pore geometry (as the step builds them).
-fn with_laws<T>(
-    w: &World,
-    p: &wetgran::params::Params,
-    ws: &mut wetgran::step::Workspace,
-    f: impl FnOnce(&wetgran::step::liquid::pressure::Laws) -> T,
-) -> T {
-    let l = p.liquid.as_ref().expect("wet");
-    let table =
-        wetgran::step::liquid::laws::bridge_table::BridgeTable::default_table().expect("table");
-    let pores = ws.pores.network().expect("a network");
-    let _ = w;
-    f(&wetgran::step::liquid::pressure::Laws::new(l, pores, table))
-}
-
 /// The throat of the triangle (the face of grains 0, 1, 2).
 fn throat(w: &World) -> u32 {
     common::network(w)
@@ -76,11 +62,15 @@ fn the_minimal_stable_trimer_holds_the_briefs_volume() {
     let (mut w, p, mut ws) = setup(&triangle(0.08));
     advance(&mut w, &p, &mut ws, 1);
     let f = throat(&w);
-    let (h, v, vb) = with_laws(&w, &p, &mut ws, |laws| {
+    let (h, v, vb) = with_laws(&p, &ws, |laws| {
         let dp = laws.pressure_of(0.21026);
         let side = laws.side(&w, f, 0.21026);
         let vb = laws.bridge(&w, 0, 1, dp).unwrap().volume;
-        (side.h_men, laws.cluster_volume(&w, &[f], dp).unwrap(), vb)
+        (
+            side.h_men,
+            laws.cluster_volume(&w, Body::faces(&[f]), dp).unwrap(),
+            vb,
+        )
     });
     assert!((laws_dp() - -9.512).abs() < 1e-3);
     assert!((h - 0.15).abs() < 2e-5, "H_men = {h}");
@@ -100,20 +90,22 @@ fn a_clusters_pressure_gives_back_its_volume() {
     advance(&mut w, &p, &mut ws, 2);
     let c = liquid(&w).clusters[0].clone();
     for v in [0.1, 0.13, c.volume, 0.3] {
-        let back = with_laws(&w, &p, &mut ws, |laws| {
-            let (dp, clamp) = laws.solve(&w, &c.faces, &[], v).unwrap();
+        let back = with_laws(&p, &ws, |laws| {
+            let (dp, clamp) = laws.solve(&w, Body::of(&c), &[], v).unwrap();
             assert_eq!(clamp, wetgran::world::Clamp::Solved, "V = {v}");
             // From a nearby guess (the step's warm start) and from a far one: the same root.
             for guess in [dp * (1.0 + 1e-5), dp * 3.0, -0.5] {
-                let (dw, cw) = laws.solve_near(&w, &c.faces, &[], v, Some(guess)).unwrap();
+                let (dw, cw) = laws
+                    .solve_near(&w, Body::of(&c), &[], v, Some(guess))
+                    .unwrap();
                 assert_eq!(cw, clamp);
-                let back = laws.cluster_volume(&w, &c.faces, dw).unwrap();
+                let back = laws.cluster_volume(&w, Body::of(&c), dw).unwrap();
                 assert!(
                     (back - v).abs() <= 1e-12 * v,
                     "V = {v} from {guess}: {back}"
                 );
             }
-            laws.cluster_volume(&w, &c.faces, dp).unwrap()
+            laws.cluster_volume(&w, Body::of(&c), dp).unwrap()
         });
         assert!((back - v).abs() <= 1e-12 * v, "V = {v}: back {back}");
     }
@@ -155,7 +147,7 @@ fn a_trimer_pulls_its_grains_by_bridges_and_menisci() {
     let c = liquid(&w).clusters[0].clone();
     let pf = &w.coupling.pair_forces;
     assert_eq!(pf.len(), 3, "{pf:?}");
-    let vb = with_laws(&w, &p, &mut ws, |laws| {
+    let vb = with_laws(&p, &ws, |laws| {
         laws.bridge(&w, 0, 1, c.pressure).unwrap().volume
     });
     let want = wetgran::step::liquid::law_for(p.liquid.as_ref().unwrap().law)

@@ -204,8 +204,16 @@ pub static TABLE: &[Entry] = &[
     one("trimers", "1", "liquid clusters of 3 member bridges (one filled throat)", |r| int(r.liquid.trimers)),
     one("pentamers", "1", "liquid clusters of 5 member bridges", |r| int(r.liquid.pentamers)),
     one("heptamers", "1", "liquid clusters of 7 member bridges", |r| int(r.liquid.heptamers)),
-    one("larger_clusters", "1", "liquid clusters of any other number of member bridges (4, 6, more than 7)", |r| {
+    one("larger_clusters", "1", "liquid clusters without filled pores of any other number of member bridges (4, 6, more than 7)", |r| {
         int(r.liquid.larger)
+    }),
+    one("tetrahedral_clusters", "1", "liquid clusters of one filled pore body, four menisci and six bridges", |r| {
+        int(r.liquid.tetrahedral)
+    }),
+    one("pore_clusters", "1", "other liquid clusters holding filled pore bodies", |r| int(r.liquid.pore_clusters)),
+    one("filled_cells", "1", "pore bodies (network cells) filled with liquid", |r| int(r.liquid.filled_cells)),
+    one("trapped_cells", "1", "pore bodies holding gas enclosed by menisci on all four faces", |r| {
+        int(r.liquid.trapped_cells)
     }),
     one("cluster_liquid_fraction", "1", "Σ cluster volumes / liquid put in (0 when dry)", |r| {
         Cell::Real(r.liquid.cluster_fraction)
@@ -216,7 +224,7 @@ pub static TABLE: &[Entry] = &[
     one("event_sweep_cap", "0/1", "1 when the step's instability loop stopped at liquid.event_sweeps with events still firing", |r| {
         int(r.stats.bridges.unwrap_or_default().sweep_cap_reached as u32)
     }),
-    one("pore_filling_pinned", "0/1", "1 when a pore-filling criterion (i2, i4) holds and its meniscus is held pinned (liquid.pore_filling = \"pin\")", |r| {
+    one("pore_filling_pinned", "0/1", "1 when a pore-filling criterion (i2, i4) holds and its meniscus is held pinned (liquid.pore_filling = \"pin\", pores kept empty)", |r| {
         int(r.stats.bridges.unwrap_or_default().pinned)
     }),
     one("liquid_volume_error", "1", "(Σ films + Σ isolated bridges + Σ clusters − liquid put in) / liquid put in (0 when dry)", |r| {
@@ -335,6 +343,7 @@ mod tests {
              natural_residual,natural_residual_max,converged,sliding_fraction,max_penetration,\
              Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,\
              non_rattlers,bridges,trimers,pentamers,heptamers,larger_clusters,\
+             tetrahedral_clusters,pore_clusters,filled_cells,trapped_cells,\
              cluster_liquid_fraction,largest_cluster_volume,event_sweep_cap,pore_filling_pinned,\
              liquid_volume_error,i1_pairs",
         );

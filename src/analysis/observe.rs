@@ -186,6 +186,10 @@ pub struct LiquidCounts {
     pub pentamers: u32,
     pub heptamers: u32,
     pub larger: u32,
+    pub tetrahedral: u32,
+    pub pore_clusters: u32,
+    pub filled_cells: u32,
+    pub trapped_cells: u32,
     pub cluster_fraction: f64,
     pub largest: f64,
 }
@@ -200,13 +204,17 @@ pub fn liquid_counts(world: &World) -> LiquidCounts {
         return out;
     };
     let mut v = 0.0;
+    out.trapped_cells = liq.trapped.len() as u32;
     for c in &liq.clusters {
-        match Morphology::of_bridges(c.member_bridges(net.topology())) {
+        match Morphology::of(c, net.topology()) {
             Morphology::Trimer => out.trimers += 1,
             Morphology::Pentamer => out.pentamers += 1,
             Morphology::Heptamer => out.heptamers += 1,
-            _ => out.larger += 1,
+            Morphology::Tetrahedral => out.tetrahedral += 1,
+            Morphology::PoreCluster => out.pore_clusters += 1,
+            Morphology::IsolatedBridge | Morphology::Larger => out.larger += 1,
         }
+        out.filled_cells += c.cells.len() as u32;
         v += c.volume;
         out.largest = out.largest.max(c.volume);
     }

@@ -542,11 +542,12 @@ fn write_outputs(
 }
 
 /// The liquid of a checkpoint for ParaView (`liquid.vtu`): the grains as vertices (point data
-/// radius and film), isolated bridges as lines, and each cluster's filled throats as triangles
-/// and member bridges as lines; cell data `structure_id` (colour clusters by it), `volume`
+/// radius and film), isolated bridges as lines, and each cluster's filled pore bodies as
+/// tetrahedra, filled throats as triangles and member bridges as lines; cell data `structure_id` (colour clusters by it), `volume`
 /// (a cluster's whole volume on each of its cells), `pressure` (a cluster's ΔP; 0 on grains and
 /// isolated bridges, whose pressure the default law does not give) and `kind`
-/// (0 grain, 1 isolated bridge, 2 member bridge, 3 filled throat), all on the saved topology.
+/// (0 grain, 1 isolated bridge, 2 member bridge, 3 filled throat, 4 filled pore body), all on
+/// the saved topology.
 pub fn liquid_grid(world: &crate::world::World) -> anyhow::Result<UnstructuredGrid> {
     use crate::io::vtk::{VTK_LINE, VTK_VERTEX};
     let p = &world.particles;
@@ -577,7 +578,11 @@ pub fn liquid_grid(world: &crate::world::World) -> anyhow::Result<UnstructuredGr
         sid.push(c.id as f64);
         vol.push(c.volume);
         pres.push(c.pressure);
-        kind.push(if ty == VTK_TRIANGLE { 3 } else { 2 });
+        kind.push(match ty {
+            VTK_TRIANGLE => 3,
+            crate::io::vtk::VTK_TETRA => 4,
+            _ => 2,
+        });
     }
     grid.add_point_data_f64("radius", p.radius.clone())?;
     grid.add_point_data_f64("film", liq.film.clone())?;

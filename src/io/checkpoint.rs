@@ -18,7 +18,9 @@ use std::path::{Path, PathBuf};
 pub const MAGIC: &[u8; 8] = b"WETGRAN\x01";
 /// 2: bridges carry a stable structure id; the liquid counts structure and event ids.
 /// 3: the pore network moves into the liquid and saves its topology and eligibility only.
-pub const FORMAT_VERSION: u32 = 4;
+/// 4: clusters (filled throats) and the liquid awaiting condensation.
+/// 5: clusters' filled pore bodies and the trapped cells.
+pub const FORMAT_VERSION: u32 = 5;
 const ZSTD_LEVEL: i32 = 3;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -374,9 +374,10 @@ fn write_values(s: &mut String, v: Vals<'_>, per_line: usize) {
 }
 
 /// The cells that draw the liquid clusters: per cluster (index into `liq.clusters`), its
-/// filled throats as triangles and its member bridges (the throats' distinct edges) as lines,
-/// with the grains mapped to point ids by `point` (a throat with an unmapped grain is left
-/// out, with its edges). Cluster by cluster, throats first: the order a grid pushes them in.
+/// filled pore bodies as tetrahedra, its filled throats as triangles and its member bridges
+/// (the throats' distinct edges) as lines, with the grains mapped to point ids by `point` (an
+/// element with an unmapped grain is left out). Cluster by cluster, pore bodies first, then
+/// throats: the order a grid pushes them in.
 pub fn cluster_cells(
     liq: &crate::world::Liquid,
     point: impl Fn(u32) -> Option<u32>,
@@ -387,6 +388,15 @@ pub fn cluster_cells(
     };
     let topo = net.topology();
     for (k, c) in liq.clusters.iter().enumerate() {
+        for &cell in &c.cells {
+            if let Some(ids) = topo.cells[cell as usize]
+                .iter()
+                .map(|&v| point(v))
+                .collect::<Option<Vec<u32>>>()
+            {
+                out.push((VTK_TETRA, ids, k));
+            }
+        }
         let mut edges: Vec<[u32; 2]> = Vec::new();
         for &f in &c.faces {
             let Some(ids) = topo.faces[f as usize]

@@ -201,13 +201,15 @@ pub enum CylinderRadius {
     VoidAreaEquivalent,
 }
 
-/// What the step does where a pore-filling criterion (i2, i4) holds for a cluster, while
-/// filled pores are not modelled.
+/// What the step does where a pore-filling criterion (i2, i3, i4) holds for a cluster.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PoreFilling {
-    /// Stop with an error naming the criterion, the step and the liquid content (default).
+    /// The pore body fills (or its gas is trapped) and drains again by d2 (default).
     #[default]
+    Fill,
+    /// Pores stay empty: stop with an error naming the criterion, the step and the liquid
+    /// content (the pendular-and-funicular model without pore bodies).
     Stop,
     /// Keep the meniscus pinned (the pore stays empty) and count it: cluster statistics beyond
     /// the first pore-filling point, with that approximation.
@@ -234,6 +236,12 @@ pub struct ClusterParams {
     pub seed_volume: f64,
     pub condense_increment: f64,
     pub pore_filling: PoreFilling,
+    /// τ of i3: two menisci of one pore body meet when their contact circles on a shared grain
+    /// are within this angle (rad; brief §6: 0.5°).
+    pub i3_tolerance: f64,
+    /// The anti-oscillation rule of brief §6: a pore fills only if the new cluster holds its
+    /// liquid at a pressure where no drainage criterion fires (default on).
+    pub anti_oscillation: bool,
 }
 
 impl Default for ClusterParams {
@@ -247,7 +255,9 @@ impl Default for ClusterParams {
             max_sweeps: 100,
             seed_volume: 1e-3,
             condense_increment: 2e-4,
-            pore_filling: PoreFilling::Stop,
+            pore_filling: PoreFilling::Fill,
+            i3_tolerance: 0.5 * std::f64::consts::PI / 180.0,
+            anti_oscillation: true,
         }
     }
 }

@@ -131,10 +131,21 @@ pub struct LiquidSpec {
     /// … and gains this much per round (default 2e-4), the instability loop after each.
     #[serde(default = "default_condense_increment")]
     pub condense_increment: f64,
-    /// Where a pore-filling criterion (i2, i4) holds: `stop` with an error (default) or `pin`
-    /// the meniscus and count it (filled pores are not modelled yet).
+    /// Where a pore-filling criterion (i2, i3, i4) holds: `fill` the pore body (default),
+    /// `stop` with an error, or `pin` the meniscus and count it (pores kept empty).
     #[serde(default)]
     pub pore_filling: PoreFilling,
+    /// τ of criterion i3, in degrees (default 0.5).
+    #[serde(default = "default_i3_tolerance")]
+    pub i3_tolerance_deg: f64,
+    /// The anti-oscillation rule: a pore fills only where the new cluster holds its liquid
+    /// without draining (default true).
+    #[serde(default = "default_true")]
+    pub anti_oscillation: bool,
+}
+
+fn default_i3_tolerance() -> f64 {
+    0.5
 }
 
 fn default_condense_seed() -> f64 {

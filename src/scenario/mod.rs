@@ -95,6 +95,8 @@ impl Scenario {
                 seed_volume: l.condense_seed,
                 condense_increment: l.condense_increment,
                 pore_filling: l.pore_filling,
+                i3_tolerance: l.i3_tolerance_deg * (std::f64::consts::PI / 180.0),
+                anti_oscillation: l.anti_oscillation,
             },
         });
         Params {

@@ -399,6 +399,12 @@ pub fn validate(sc: &Scenario, text: &str, file: &str) -> Result<(), ScenarioErr
         }
         c.positive("liquid.condense_seed", l.condense_seed);
         c.positive("liquid.condense_increment", l.condense_increment);
+        if !(l.i3_tolerance_deg.is_finite() && (0.0..=10.0).contains(&l.i3_tolerance_deg)) {
+            c.fail(
+                "liquid.i3_tolerance_deg",
+                format!("{} is outside 0–10 degrees", l.i3_tolerance_deg),
+            );
+        }
         if l.event_sweeps == 0 {
             c.fail("liquid.event_sweeps", "must be at least 1".into());
         }

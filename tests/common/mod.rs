@@ -27,6 +27,19 @@ pub fn attach_network(w: &mut World) {
 }
 
 /// The world's saved pore network.
+/// The cluster model's laws on the workspace's pore geometry (as the step builds them).
+pub fn with_laws<T>(
+    p: &Params,
+    ws: &Workspace,
+    f: impl FnOnce(&wetgran::step::liquid::pressure::Laws) -> T,
+) -> T {
+    let l = p.liquid.as_ref().expect("wet");
+    let table =
+        wetgran::step::liquid::laws::bridge_table::BridgeTable::default_table().expect("table");
+    let pores = ws.pores.network().expect("a network");
+    f(&wetgran::step::liquid::pressure::Laws::new(l, pores, table))
+}
+
 pub fn network(w: &World) -> &wetgran::world::Network {
     w.liquid
         .as_ref()

@@ -6,9 +6,10 @@
 //! (`liquid.condense_increment` R̄³) and every cluster ΔV per member bridge; the clusters'
 //! pressures are re-solved; the instability loop runs (i1 forms trimers and merges clusters,
 //! d1 drains throats, d3 ruptures). The last round is scaled to put in exactly what is left.
-//! After every round the pore-filling criteria (i2, i4) are checked: filled pores are not
-//! modelled yet, so condensation stops where one holds, reporting the liquid content reached.
-//! Its events are applied silently; the wetting record then shows the liquid as condensed.
+//! The loop fills pore bodies (i2–i4) and drains them (d2) as in any step; with
+//! `liquid.pore_filling = "stop"` (pores kept empty) condensation instead stops where a
+//! pore-filling criterion holds, reporting the liquid content reached. Its events are applied
+//! silently; the wetting record then shows the liquid as condensed.
 
 use super::{imbibition, sweeps, Context, Resolver, Rules, State};
 use crate::step::liquid::laws::BridgeError;
@@ -64,7 +65,8 @@ pub fn condense(
         st.liq.pending = if last { 0.0 } else { st.liq.pending - added };
         for c in &mut st.liq.clusters {
             let guess = (c.clamp == crate::world::Clamp::Solved).then_some(c.pressure);
-            let (dp, clamp) = laws.solve_near(cx.world, &c.faces, &[], c.volume, guess)?;
+            let body = crate::step::liquid::pressure::Body::of(c);
+            let (dp, clamp) = laws.solve_near(cx.world, body, &[], c.volume, guess)?;
             c.pressure = dp;
             c.clamp = clamp;
         }

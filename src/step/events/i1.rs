@@ -20,7 +20,8 @@
 use super::owners::{face_edges, NONE};
 use super::{Context, Criterion, Event, Rule, State};
 use crate::step::liquid::laws::BridgeError;
-use crate::world::{split_key, Clamp, Cluster};
+use crate::step::liquid::pressure::Body;
+use crate::world::{Clamp, Cluster};
 
 #[derive(Default, Debug)]
 pub struct Scratch {
@@ -29,6 +30,7 @@ pub struct Scratch {
     merge: Vec<u32>,
     absorb: Vec<u32>,
     union: Vec<u32>,
+    cells: Vec<u32>,
 }
 
 /// The validated merge: volume and solved pressure of the new cluster.
@@ -134,20 +136,26 @@ impl Rule for Scratch {
         self.absorb.sort_unstable();
         self.union.clear();
         self.union.push(f);
+        self.cells.clear();
         for &k in &self.merge {
             let c = &st.liq.clusters[k as usize];
             volume += c.volume;
             self.union.extend_from_slice(&c.faces);
+            self.cells.extend_from_slice(&c.cells);
         }
+        self.cells.sort_unstable();
         for &m in &self.absorb {
             volume += st.liq.bridges[m as usize].volume;
         }
         self.union.sort_unstable();
-        let (pressure, clamp) = laws.solve(cx.world, &self.union, &[], volume)?;
-        let r_men = laws.r_men(pressure);
-        if self.union.iter().any(|&t| laws.drains(cx.world, t, r_men)) {
+        let body = Body {
+            faces: &self.union,
+            cells: &self.cells,
+        };
+        let Some((pressure, clamp)) = super::fill::holding_pressure(cx.world, laws, body, volume)?
+        else {
             return Ok(None);
-        }
+        };
         Ok(Some(Plan {
             volume,
             pressure,
@@ -194,56 +202,16 @@ impl Rule for Scratch {
             h.update(&plan.vertex.to_le_bytes());
             e.seal_digest(h);
         }
-        // Absorb the isolated bridges.
-        for &m in &self.absorb {
-            let (i, j) = split_key(st.liq.bridges[m as usize].key);
-            st.adj.kill(m as usize, i as usize, j as usize);
-            st.liq.bridges[m as usize].volume = 0.0;
-        }
-        for &ed in &face_edges(topo, f) {
-            st.owners.edge_bridge[ed as usize] = NONE;
-        }
-        // One merged cluster keeps its id and slot; otherwise a new cluster.
-        let keep = if self.merge.len() == 1 {
-            Some(self.merge[0] as usize)
-        } else {
-            None
+        let grown = Cluster {
+            id: 0,
+            volume: plan.volume,
+            faces: self.union.clone(),
+            cells: self.cells.clone(),
+            pressure: plan.pressure,
+            clamp: plan.clamp,
         };
-        let mut parents = Vec::with_capacity(self.merge.len() + self.absorb.len());
-        for &k in &self.merge {
-            let c = &mut st.liq.clusters[k as usize];
-            parents.push(c.id);
-            if Some(k as usize) != keep {
-                // Dead: emptied, dropped when the sweep ends.
-                c.faces.clear();
-                c.volume = 0.0;
-            }
-        }
-        for &m in &self.absorb {
-            parents.push(st.liq.bridges[m as usize].id);
-        }
-        let slot = match keep {
-            Some(k) => {
-                let c = &mut st.liq.clusters[k];
-                c.faces.clone_from(&self.union);
-                c.volume = plan.volume;
-                c.pressure = plan.pressure;
-                c.clamp = plan.clamp;
-                k
-            }
-            None => {
-                let id = st.liq.new_structure_id();
-                st.liq.clusters.push(Cluster {
-                    id,
-                    volume: plan.volume,
-                    faces: self.union.clone(),
-                    pressure: plan.pressure,
-                    clamp: plan.clamp,
-                });
-                st.liq.clusters.len() - 1
-            }
-        };
-        st.owners.mark(&self.union, slot as u32);
+        let edges = face_edges(topo, f);
+        let (slot, parents) = super::merge::merge(st, &self.merge, &self.absorb, &edges, grown);
         st.stats.clusters_formed += 1;
         if let Some(e) = rec {
             let g = topo.faces[f as usize];

@@ -5,7 +5,6 @@
 //! cell meet) is not tested separately: for equal radii and one pressure it coincides with i4
 //! (brief §6 i3), and it differs only between clusters or for unequal radii.
 
-use super::owners::NONE;
 use super::{Context, Criterion, Imbibition, State};
 use crate::geometry::delaunay::NONE as NO_CELL;
 use crate::step::liquid::laws::gladkikh2005::{self, Throat};
@@ -50,19 +49,8 @@ pub fn first(cx: &Context, st: &State) -> Result<Option<Imbibition>, BridgeError
                     return hit(Criterion::I4);
                 }
                 for (vi, &v) in g.iter().enumerate() {
-                    let Some(e) = topo.find_edge(v, l) else {
-                        continue;
-                    };
-                    let owner = st.owners.edge_cluster[e as usize];
-                    let delta = if owner != NONE && owner != k as u32 {
-                        let dp = st.liq.clusters[owner as usize].pressure;
-                        laws.bridge(cx.world, v as usize, l as usize, dp)?.delta[0]
-                    } else if owner == NONE && st.owners.edge_bridge[e as usize] != NONE {
-                        let b = &st.liq.bridges[st.owners.edge_bridge[e as usize] as usize];
-                        crate::step::liquid::bridge_delta(
-                            cx.world, laws.table, v as usize, l as usize, b.volume,
-                        )?
-                    } else {
+                    let Some(delta) = super::fill::foreign_delta(cx, laws, st, k as u32, v, l)?
+                    else {
                         continue;
                     };
                     let u =

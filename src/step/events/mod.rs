@@ -14,13 +14,17 @@
 
 mod condense;
 mod d1;
+mod d2;
 mod d3;
 mod event;
+mod fill;
 mod formation;
 mod i1;
 mod imbibition;
+mod merge;
 mod owners;
 mod record;
+mod split;
 
 pub use event::{hash_f64, Collect, Criterion, Discard, Event, EventSink, Structure};
 pub use record::Adjacency;
@@ -43,6 +47,16 @@ pub struct BridgeStats {
     /// Throats filled (i1) and drained (d1) this step.
     pub clusters_formed: u32,
     pub throats_drained: u32,
+    /// Pore bodies filled (i2–i4), trapped and drained (d2) this step.
+    pub cells_filled: u32,
+    pub cells_trapped: u32,
+    pub cells_drained: u32,
+    /// After the loop: pore-filling criteria holding at cells where liquid may not live
+    /// (degenerate or off the liquid region: the meniscus stays pinned), fills held back by
+    /// the anti-oscillation rule, and d2 candidates on poke-through throats (not drained).
+    pub refused_fills: u32,
+    pub held_fills: u32,
+    pub closed_throats: u32,
     /// Sweeps of the instability loop, and whether it stopped at its cap with events left.
     pub sweeps: u32,
     pub sweep_cap_reached: bool,
@@ -89,7 +103,11 @@ pub struct EventScratch {
     d3: d3::Scratch,
     formation: formation::Scratch,
     i1: i1::Scratch,
+    i2: fill::Fill<fill::I2>,
+    i3: fill::Fill<fill::I3>,
+    i4: fill::Fill<fill::I4>,
     d1: d1::Scratch,
+    d2: d2::Scratch,
     owners: owners::Owners,
     /// The record being built (reused).
     event: Event,
@@ -311,7 +329,11 @@ fn stages(
     };
     let mut rules = Rules {
         i1: &mut s.i1,
+        i2: &mut s.i2,
+        i3: &mut s.i3,
+        i4: &mut s.i4,
         d1: &mut s.d1,
+        d2: &mut s.d2,
         d3: &mut s.d3,
         event: &mut s.event,
     };
@@ -340,10 +362,11 @@ fn stages(
     }
     if let Some(laws) = &cx.laws {
         st.owners.build(laws.pores.shared_topology(), st.liq, &[]);
-        let hit = imbibition::first(&cx, &st)?;
+        use crate::params::PoreFilling;
         match cx.liquid.clusters.pore_filling {
-            crate::params::PoreFilling::Stop => st.stats.imbibition = hit,
-            crate::params::PoreFilling::Pin => st.stats.pinned = hit.is_some() as u32,
+            PoreFilling::Fill => {}
+            PoreFilling::Stop => st.stats.imbibition = imbibition::first(&cx, &st)?,
+            PoreFilling::Pin => st.stats.pinned = imbibition::first(&cx, &st)?.is_some() as u32,
         }
     }
     if !res.run(&mut s.formation, &cx, &mut st, rules.event)? {
@@ -355,15 +378,21 @@ fn stages(
 /// The rules of the instability loop and the record they fill.
 pub struct Rules<'s> {
     pub i1: &'s mut i1::Scratch,
+    pub i2: &'s mut fill::Fill<fill::I2>,
+    pub i3: &'s mut fill::Fill<fill::I3>,
+    pub i4: &'s mut fill::Fill<fill::I4>,
     pub d1: &'s mut d1::Scratch,
+    pub d2: &'s mut d2::Scratch,
     pub d3: &'s mut d3::Scratch,
     pub event: &'s mut Event,
 }
 
-/// The instability loop: sweeps of i1, d1, d3 in the seed's order until one finds nothing (at
-/// most `liquid.event_sweeps`; reaching the cap is reported). Each sweep ends with the dead
-/// structures dropped and the bridges freed by d1 in the list, so indices are valid again.
-/// Returns whether it stopped (replay).
+/// The instability loop: sweeps of i1, i2, i3, i4, d1, d2, d3 in the seed's order until one
+/// finds nothing (at most `liquid.event_sweeps`; reaching the cap is reported). The pore-filling
+/// criteria run with `liquid.pore_filling = "fill"` (the default; "stop" and "pin" keep the
+/// pores empty and only test them after the loop). Each sweep ends with the dead structures
+/// dropped, the bridges freed by d1/d2 in the list and the cells no longer enclosed untrapped,
+/// so indices are valid again. Returns whether it stopped (replay).
 pub fn sweeps(
     cx: &Context,
     st: &mut State,
@@ -379,9 +408,23 @@ pub fn sweeps(
             if !res.run(rules.i1, cx, st, rules.event)? {
                 return Ok(true);
             }
+            if cx.liquid.clusters.pore_filling == crate::params::PoreFilling::Fill {
+                if !res.run(rules.i2, cx, st, rules.event)?
+                    || !res.run(rules.i3, cx, st, rules.event)?
+                    || !res.run(rules.i4, cx, st, rules.event)?
+                {
+                    return Ok(true);
+                }
+                st.stats.refused_fills = rules.i2.refused + rules.i3.refused + rules.i4.refused;
+                st.stats.held_fills = rules.i2.pinned + rules.i3.pinned + rules.i4.pinned;
+            }
             if !res.run(rules.d1, cx, st, rules.event)? {
                 return Ok(true);
             }
+            if !res.run(rules.d2, cx, st, rules.event)? {
+                return Ok(true);
+            }
+            st.stats.closed_throats = rules.d2.closed;
         }
         if !res.run(rules.d3, cx, st, rules.event)? {
             return Ok(true);
@@ -393,6 +436,9 @@ pub fn sweeps(
             st.liq.bridges.sort_unstable_by_key(|b| b.key);
         }
         st.liq.clusters.retain(|c| !c.faces.is_empty());
+        if let (Some(laws), false) = (&cx.laws, st.liq.trapped.is_empty()) {
+            untrap(laws.pores.topology(), st.liq);
+        }
         st.adj.build(&st.liq.bridges, n);
         if res.applied == before {
             return Ok(false);
@@ -402,7 +448,8 @@ pub fn sweeps(
         if let Some(laws) = &cx.laws {
             for c in &mut st.liq.clusters {
                 let guess = (c.clamp == crate::world::Clamp::Solved).then_some(c.pressure);
-                let (dp, clamp) = laws.solve_near(cx.world, &c.faces, &[], c.volume, guess)?;
+                let body = crate::step::liquid::pressure::Body::of(c);
+                let (dp, clamp) = laws.solve_near(cx.world, body, &[], c.volume, guess)?;
                 c.pressure = dp;
                 c.clamp = clamp;
             }
@@ -412,4 +459,19 @@ pub fn sweeps(
         }
     }
     Ok(false)
+}
+
+/// Drops from the trapped cells those no longer enclosed by filled faces on all four sides.
+fn untrap(topo: &crate::geometry::delaunay::Triangulation, liq: &mut Liquid) {
+    let mut filled: Vec<u32> = liq
+        .clusters
+        .iter()
+        .flat_map(|c| c.faces.iter().copied())
+        .collect();
+    filled.sort_unstable();
+    liq.trapped.retain(|&c| {
+        topo.cell_faces[c as usize]
+            .iter()
+            .all(|f| filled.binary_search(f).is_ok())
+    });
 }

@@ -17,6 +17,10 @@ pub struct Owners {
     pub edge_cluster: Vec<u32>,
     /// Per face: index of the cluster that filled it (NONE: not filled).
     pub face_cluster: Vec<u32>,
+    /// Per cell: index of the cluster that filled it (NONE: not filled).
+    pub cell_cluster: Vec<u32>,
+    /// Per cell: trapped gas.
+    pub trapped: Vec<bool>,
     /// The three edge ids of every face of `cached` (their binary searches were a fifth of a
     /// wet step's profile). The pointer decides only whether to recompute, never a value.
     cached: Option<Arc<Triangulation>>,
@@ -48,6 +52,13 @@ impl Owners {
         self.edge_cluster.resize(topo.num_edges(), NONE);
         self.face_cluster.clear();
         self.face_cluster.resize(topo.num_faces(), NONE);
+        self.cell_cluster.clear();
+        self.cell_cluster.resize(topo.cells.len(), NONE);
+        self.trapped.clear();
+        self.trapped.resize(topo.cells.len(), false);
+        for &c in &liq.trapped {
+            self.trapped[c as usize] = true;
+        }
         for (m, b) in liq.bridges.iter().enumerate() {
             if !alive.get(m).copied().unwrap_or(true) {
                 continue;
@@ -59,7 +70,7 @@ impl Owners {
             }
         }
         for (k, c) in liq.clusters.iter().enumerate() {
-            self.mark(&c.faces, k as u32);
+            self.mark(&c.faces, &c.cells, k as u32);
         }
     }
 
@@ -68,8 +79,11 @@ impl Owners {
         self.face_edge[f as usize]
     }
 
-    /// Marks `faces` and their edges as cluster `k`'s.
-    pub fn mark(&mut self, faces: &[u32], k: u32) {
+    /// Marks `faces` with their edges, and `cells`, as cluster `k`'s.
+    pub fn mark(&mut self, faces: &[u32], cells: &[u32], k: u32) {
+        for &c in cells {
+            self.cell_cluster[c as usize] = k;
+        }
         for &f in faces {
             self.face_cluster[f as usize] = k;
             for e in self.face_edge[f as usize] {
@@ -78,8 +92,11 @@ impl Owners {
         }
     }
 
-    /// Clears `faces` and their edges (a cluster that is being rebuilt).
-    pub fn unmark(&mut self, faces: &[u32]) {
+    /// Clears `faces` with their edges, and `cells` (a cluster that is being rebuilt).
+    pub fn unmark(&mut self, faces: &[u32], cells: &[u32]) {
+        for &c in cells {
+            self.cell_cluster[c as usize] = NONE;
+        }
         for &f in faces {
             self.face_cluster[f as usize] = NONE;
             for e in self.face_edge[f as usize] {

@@ -126,13 +126,19 @@ fn pressure(cx: &Context, b: &Bridge) -> f64 {
 /// A cluster as a structure of the record: its member bridges (distinct edges of its
 /// faces) and its menisci (two per filled throat: gas on both sides).
 pub fn cluster_structure(c: &Cluster, topo: &Triangulation) -> Structure {
+    let body = crate::step::liquid::pressure::Body::of(c);
+    let menisci = c
+        .faces
+        .iter()
+        .map(|&f| 2 - crate::step::liquid::pressure::filled_sides(topo, &body, f))
+        .sum();
     Structure {
         id: c.id,
         volume: c.volume,
         pressure: c.pressure,
         bridges: c.member_bridges(topo) as u32,
-        menisci: 2 * c.faces.len() as u32,
-        filled_pores: 0,
+        menisci,
+        filled_pores: c.cells.len() as u32,
     }
 }
 
@@ -209,6 +215,7 @@ pub fn wetting(cx: &Context, liq: &Liquid, e: &mut Event) {
     e.edges.extend(liq.bridges.iter().map(|b| b.key));
     for c in &liq.clusters {
         e.faces.extend_from_slice(&c.faces);
+        e.cells.extend_from_slice(&c.cells);
     }
     e.film_before.resize(n, 0.0);
     let mut h = blake3::Hasher::new();
@@ -222,6 +229,9 @@ pub fn wetting(cx: &Context, liq: &Liquid, e: &mut Event) {
     }
     for f in &e.faces {
         h.update(&f.to_le_bytes());
+    }
+    for c in &e.cells {
+        h.update(&c.to_le_bytes());
     }
     e.seal_digest(h);
     e.film_after.extend_from_slice(&liq.film);

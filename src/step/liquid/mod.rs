@@ -2,6 +2,7 @@
 //! capillary forces for the next step (after the events), and the liquid put in at the start of
 //! its phase. The laws live in [`laws`], one file per source.
 
+pub mod body;
 pub mod forces;
 pub mod geometry;
 pub mod laws;

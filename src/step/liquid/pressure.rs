@@ -3,16 +3,24 @@
 //! seed (paper §2.2.2):
 //!
 //! ```text
-//! V_c(ΔP) = Σ_{filled throats t} Σ_{menisci of t} [ V_cyl,t(R_men) + (0.5 + ε) Σ_{bridges b of t} V_b(ΔP, S_b) ]
-//! R_men = c_men γ / |ΔP|,   V_cyl,t = π R_cyl,t² max(H_men,t, 0)
+//! V_c(ΔP) = Σ_{filled cells} V_pore + Σ_{menisci (t, c)} [ V_cyl,t(R_men) + (0.5 + ε) Σ_{bridges b of t} V_b(ΔP, S_b) ]
+//! R_men = c_men γ / |ΔP|,   V_cyl,t = π R_cyl,t² H_men,t
 //! ```
 //!
-//! A throat with gas on both sides (every filled throat until filled pores exist) has two
-//! menisci; by the mirror symmetry of the construction both have the same apex height. The
-//! bridge volumes are the exact Young–Laplace bridges at the cluster's pressure and each edge's
-//! own gap, on the stable branch (none, i.e. 0, where no stable bridge exists at that suction:
-//! brief §3.1). A bridge on two filled throats is counted by each of their menisci, as the
-//! seed's sum is written.
+//! A meniscus is a filled face seen from a side cell that is not filled: a throat with gas on
+//! both sides (trimer-type) has two, by the mirror symmetry of the construction with the same
+//! apex height; a face bounding a filled cell has one; a face between two filled cells none.
+//! The bridge volumes are the exact Young–Laplace bridges at the cluster's pressure and each
+//! edge's own gap, on the stable branch (none, i.e. 0, where no stable bridge exists at that
+//! suction: brief §3.1). A bridge on two filled throats is counted by each of their menisci, as
+//! the seed's sum is written.
+//!
+//! **Apex heights.** A trimer-type meniscus's H_men is clipped at 0, so the relation stays
+//! continuous where it passes its throat plane; d1 drains such a throat long before
+//! (H_men < κR). A meniscus bounding a filled cell may bulge back through its throat
+//! (H_men < 0, brief §3.2 \[PROPOSED\]) down to −R_men where its centre reaches the throat
+//! plane (h_O = 0, the d2 limit); below that radius no meniscus exists and the relation goes
+//! on as −R_men, so V_c stays continuous and monotone while d2 drains the cell.
 //!
 //! **Monotonicity and the solve.** For fixed geometry every term grows with R_men (H_men grows,
 //! stable bridges fill as the suction falls), so V_c is non-decreasing in R_men and the solve
@@ -20,11 +28,10 @@
 //! end, where unequal radii still keep the relation monotone), R_lo = R_min/100 (every throat
 //! far below its drainage level). Above R_hi the cluster is over-full ([`Clamp::OverFull`]: the
 //! pressure is held at R_hi and imbibition decides); below R_lo under-full (drainage decides).
-//! H_men is clipped at 0 so the relation stays continuous where a meniscus passes its throat
-//! plane; d1 drains such a throat long before (H_men < κR).
 //!
 //! Units are the scenario's (lengths, γ); the bridge table is read in its own (R1 = 1, γ = 1).
 
+use super::body::Prepared;
 use super::laws::bridge_table::BridgeTable;
 use super::laws::gladkikh2005::{self, Meniscus, Throat};
 use super::laws::BridgeError;
@@ -49,6 +56,40 @@ pub struct Side {
     pub h_men: f64,
     /// Cylinder volume π R_cyl² max(H_men, 0).
     pub v_cyl: f64,
+    /// Cylinder volume of the same meniscus bounding a filled cell: π R_cyl² H_men with
+    /// H_men down to −R_men (and −R_men where no meniscus exists, below the entry radius).
+    pub v_cyl_open: f64,
+}
+
+/// The liquid body of a cluster: its filled faces and filled cells (both sorted).
+#[derive(Clone, Copy, Debug)]
+pub struct Body<'a> {
+    pub faces: &'a [u32],
+    pub cells: &'a [u32],
+}
+
+impl<'a> Body<'a> {
+    pub fn of(c: &'a crate::world::Cluster) -> Body<'a> {
+        Body {
+            faces: &c.faces,
+            cells: &c.cells,
+        }
+    }
+    pub fn faces(faces: &'a [u32]) -> Body<'a> {
+        Body { faces, cells: &[] }
+    }
+    pub fn filled(&self, cell: u32) -> bool {
+        self.cells.binary_search(&cell).is_ok()
+    }
+}
+
+/// How many of a face's two sides are filled cells of the body (0: trimer-type, two menisci;
+/// 1: one meniscus bounding a filled cell; 2: interior, none). A hull side is never filled.
+pub fn filled_sides(topo: &crate::geometry::delaunay::Triangulation, body: &Body, f: u32) -> u32 {
+    topo.face_cells[f as usize]
+        .iter()
+        .filter(|&&c| c != crate::geometry::delaunay::NONE && body.filled(c))
+        .count() as u32
 }
 
 /// What the cluster model reads besides the world: the liquid parameters, the pore geometry
@@ -58,6 +99,13 @@ pub struct Laws<'a> {
     pub clusters: ClusterParams,
     pub pores: &'a PoreNetwork,
     pub table: &'a BridgeTable,
+    /// Per network edge, the top of its bridge branch at the current gap (NaN: not yet
+    /// computed). The geometry is fixed while a `Laws` lives (one stage), so a value once
+    /// computed holds; it is a function of the positions only, never of the order of use.
+    tops: std::cell::RefCell<Vec<f64>>,
+    /// Per face, the radii below which it drains: [d1 (trimer-type), d2 (bounding a filled
+    /// cell)] (NaN: not yet computed); cached like `tops`.
+    drain: std::cell::RefCell<Vec<[f64; 2]>>,
 }
 
 impl<'a> Laws<'a> {
@@ -71,7 +119,78 @@ impl<'a> Laws<'a> {
             clusters: liquid.clusters,
             pores,
             table,
+            tops: std::cell::RefCell::new(Vec::new()),
+            drain: std::cell::RefCell::new(Vec::new()),
         }
+    }
+
+    /// The radius R_men below which face `f` drains: by d1 (`one_sided` false: H_men < κR̄)
+    /// or by d2 (`one_sided`: h_O² ≤ 0, the entry radius; 0 on a poke-through face, which
+    /// never drains a cell). ∞ where the construction finds no threshold (it always drains).
+    /// Cached per face.
+    pub fn drain_radius(&self, world: &World, f: u32, one_sided: bool) -> f64 {
+        let k = one_sided as usize;
+        {
+            let mut d = self.drain.borrow_mut();
+            if d.is_empty() {
+                d.resize(self.pores.topology().num_faces(), [f64::NAN; 2]);
+            }
+            let x = d[f as usize][k];
+            if !x.is_nan() {
+                return x;
+            }
+        }
+        let theta = self.liquid.contact_angle;
+        let x = if one_sided
+            && self.pores.faces().flags[f as usize] & crate::geometry::pore::FACE_POKE_THROUGH != 0
+        {
+            0.0
+        } else {
+            match self.throat(world, f) {
+                Ok(t) if one_sided => gladkikh2005::entry_radius(&t, theta).ok().flatten(),
+                Ok(t) => {
+                    let h = self.clusters.drainage_height * self.mean_radius(world, f);
+                    gladkikh2005::radius_at_height(&t, theta, h).ok().flatten()
+                }
+                Err(_) => None,
+            }
+            .unwrap_or(f64::INFINITY)
+        };
+        self.drain.borrow_mut()[f as usize][k] = x;
+        x
+    }
+
+    /// The largest suction (table units, u = −ΔP R1/γ) with a stable bridge between grains
+    /// `a`, `b` at gap `s` and ratio `r` (table units): cached per network edge.
+    pub fn branch_top(&self, a: u32, b: u32, s: f64, r: f64) -> Result<f64, BridgeError> {
+        let topo = self.pores.topology();
+        let Some(e) = topo.find_edge(a.min(b), a.max(b)) else {
+            return self.table.max_suction(s, r);
+        };
+        let mut tops = self.tops.borrow_mut();
+        if tops.is_empty() {
+            tops.resize(topo.num_edges(), f64::NAN);
+        }
+        let t = tops[e as usize];
+        if !t.is_nan() {
+            return Ok(t);
+        }
+        let t = self.table.max_suction(s, r)?;
+        tops[e as usize] = t;
+        Ok(t)
+    }
+
+    /// π R_cyl² of face `f` (R_cyl by `liquid.cylinder_radius`).
+    pub fn cylinder_area(&self, f: u32) -> f64 {
+        let fa = self.pores.faces();
+        let r_cyl = match self.clusters.cylinder {
+            CylinderRadius::InscribedThroat => fa.throat_radius[f as usize],
+            CylinderRadius::VoidAreaEquivalent => {
+                (fa.void_area[f as usize] / std::f64::consts::PI).sqrt()
+            }
+        }
+        .max(0.0);
+        std::f64::consts::PI * r_cyl * r_cyl
     }
 
     /// R_men of a meniscus at pressure `dp` (< 0).
@@ -119,6 +238,12 @@ impl<'a> Laws<'a> {
     /// The throat of face `f` (its meniscus facing the face's first cell; by the mirror
     /// symmetry of the construction the other side's meniscus has the same height and forces).
     pub fn throat(&self, world: &World, f: u32) -> Result<Throat, BridgeError> {
+        self.throat_toward(world, f, self.pores.topology().face_cells[f as usize][0])
+    }
+
+    /// The throat of face `f` with its meniscus facing `cell` (one of the face's cells), and
+    /// that cell's fourth grain.
+    pub fn throat_toward(&self, world: &World, f: u32, cell: u32) -> Result<Throat, BridgeError> {
         let topo = self.pores.topology();
         let g = topo.faces[f as usize];
         let p = &world.particles;
@@ -126,13 +251,23 @@ impl<'a> Laws<'a> {
             let x = p.pos[v as usize];
             [x.x, x.y, x.z]
         };
-        let cell = topo.cells[topo.face_cells[f as usize][0] as usize];
-        let fourth = cell.into_iter().find(|v| !g.contains(v)).unwrap_or(cell[0]);
+        let fourth = self.fourth(f, cell);
         Ok(Throat::new(
             g.map(at),
             g.map(|v| p.radius[v as usize]),
             at(fourth),
         )?)
+    }
+
+    /// The vertex of `cell` that is not on face `f`.
+    pub fn fourth(&self, f: u32, cell: u32) -> u32 {
+        let topo = self.pores.topology();
+        let g = topo.faces[f as usize];
+        let verts = topo.cells[cell as usize];
+        verts
+            .into_iter()
+            .find(|v| !g.contains(v))
+            .unwrap_or(verts[0])
     }
 
     /// The meniscus of face `f` at radius `r_men` (None: no meniscus, h_O² < 0).
@@ -157,50 +292,23 @@ impl<'a> Laws<'a> {
             Ok(Some(m)) => m.h_men,
             _ => f64::NAN,
         };
-        let fa = self.pores.faces();
-        let r_cyl = match self.clusters.cylinder {
-            CylinderRadius::InscribedThroat => fa.throat_radius[f as usize],
-            CylinderRadius::VoidAreaEquivalent => {
-                (fa.void_area[f as usize] / std::f64::consts::PI).sqrt()
-            }
-        }
-        .max(0.0);
-        let v_cyl = if h > 0.0 {
-            std::f64::consts::PI * r_cyl * r_cyl * h
+        let area = self.cylinder_area(f);
+        let v_cyl = if h > 0.0 { area * h } else { 0.0 };
+        let v_cyl_open = if h.is_nan() {
+            -area * r_men
         } else {
-            0.0
+            area * h.max(-r_men)
         };
-        Side { h_men: h, v_cyl }
-    }
-
-    /// The volume of a throat's two menisci at pressure `dp` with its bridges' volumes `vb`.
-    fn throat_volume(&self, side: Side, vb: [f64; 3]) -> f64 {
-        let e = 0.5 + self.clusters.excess;
-        2.0 * (side.v_cyl + e * (vb[0] + vb[1] + vb[2]))
-    }
-
-    /// V_c(ΔP) of the throats `faces` (liquid_model.md §4).
-    pub fn cluster_volume(
-        &self,
-        world: &World,
-        faces: &[u32],
-        dp: f64,
-    ) -> Result<f64, BridgeError> {
-        let r_men = self.r_men(dp);
-        let mut v = 0.0;
-        for &f in faces {
-            let g = self.face_grains(f).map(|x| x as usize);
-            let side = self.side(world, f, r_men);
-            let mut vb = [0.0; 3];
-            for (k, (a, b)) in [(g[0], g[1]), (g[0], g[2]), (g[1], g[2])]
-                .into_iter()
-                .enumerate()
-            {
-                vb[k] = self.bridge(world, a, b, dp)?.volume;
-            }
-            v += self.throat_volume(side, vb);
+        Side {
+            h_men: h,
+            v_cyl,
+            v_cyl_open,
         }
-        Ok(v)
+    }
+
+    /// V_c(ΔP) of a cluster's body (liquid_model.md §4).
+    pub fn cluster_volume(&self, world: &World, body: Body, dp: f64) -> Result<f64, BridgeError> {
+        Prepared::new(self, world, body, &[])?.volume(self, dp)
     }
 
     /// The largest and smallest radius of the throats' grains.
@@ -218,16 +326,16 @@ impl<'a> Laws<'a> {
         (lo, hi)
     }
 
-    /// The pressure at which `faces` (plus `extra` bridges freed from them, when splitting)
-    /// hold `volume`: ΔP and how the solve ended.
+    /// The pressure at which `body` (plus `extra` bridges freed from it, when splitting)
+    /// holds `volume`: ΔP and how the solve ended.
     pub fn solve(
         &self,
         world: &World,
-        faces: &[u32],
+        body: Body,
         extra: &[(usize, usize)],
         volume: f64,
     ) -> Result<(f64, Clamp), BridgeError> {
-        self.solve_near(world, faces, extra, volume, None)
+        self.solve_near(world, body, extra, volume, None)
     }
 
     /// [`Laws::solve`] starting from the cluster's last pressure `guess`: a bracket of
@@ -238,12 +346,12 @@ impl<'a> Laws<'a> {
     pub fn solve_near(
         &self,
         world: &World,
-        faces: &[u32],
+        body: Body,
         extra: &[(usize, usize)],
         volume: f64,
         guess: Option<f64>,
     ) -> Result<(f64, Clamp), BridgeError> {
-        let (rmin, rmax) = if faces.is_empty() {
+        let (rmin, rmax) = if body.faces.is_empty() {
             let p = &world.particles;
             extra
                 .iter()
@@ -252,15 +360,11 @@ impl<'a> Laws<'a> {
                     (lo.min(ra).min(rb), hi.max(ra).max(rb))
                 })
         } else {
-            self.radius_range(world, faces)
+            self.radius_range(world, body.faces)
         };
-        let total = |dp: f64| -> Result<f64, BridgeError> {
-            let mut v = self.cluster_volume(world, faces, dp)?;
-            for &(a, b) in extra {
-                v += self.bridge(world, a, b, dp)?.volume;
-            }
-            Ok(v)
-        };
+        let prepared = std::cell::RefCell::new(Prepared::new(self, world, body, extra)?);
+        let total =
+            |dp: f64| -> Result<f64, BridgeError> { prepared.borrow_mut().volume(self, dp) };
         let (x_lo, x_hi) = (ln(rmin / 100.0), ln(5.0 * rmax));
         let at = |x: f64| self.pressure_of(crate::math::exp(x));
         if let Some(g) = guess.filter(|g| g.is_finite() && *g < 0.0) {
@@ -306,13 +410,15 @@ impl<'a> Laws<'a> {
         Ok((at(x), Clamp::Solved))
     }
 
-    /// The forces of face `f`'s two menisci on its three grains at pressure `dp`: each pulls
-    /// grain v towards the throat's power point with |ΔP|·A_eff,v (liquid_model.md §3.2); the
-    /// two sides' forces are equal (mirror images in the face plane). None without a meniscus.
+    /// The forces of face `f`'s `menisci` (2: trimer-type, 1: bounding a filled cell) on its
+    /// three grains at pressure `dp`: each pulls grain v towards the throat's power point with
+    /// |ΔP|·A_eff,v (liquid_model.md §3.2); two sides' forces are equal (mirror images in the
+    /// face plane). None without a meniscus.
     pub fn meniscus_forces(
         &self,
         world: &World,
         f: u32,
+        menisci: u32,
         dp: f64,
     ) -> Result<Option<[(u32, Vec3); 3]>, BridgeError> {
         let t = self.throat(world, f)?;
@@ -328,26 +434,38 @@ impl<'a> Laws<'a> {
         }
         let mf = gladkikh2005::meniscus_forces(&t, &m, &delta, -dp)?;
         let mut out = [(0, Vec3::zeros()); 3];
+        let k = menisci as f64;
         for v in 0..3 {
             let x = mf.force[v];
-            out[v] = (g[v], Vec3::new(2.0 * x[0], 2.0 * x[1], 2.0 * x[2]));
+            out[v] = (g[v], Vec3::new(k * x[0], k * x[1], k * x[2]));
         }
         Ok(Some(out))
+    }
+
+    /// Whether the meniscus of face `f` bounding a filled cell has passed its entry radius at
+    /// `r_men` (d2, the Haines jump: its centre reached the throat plane, h_O² ≤ 0, so no
+    /// meniscus holds the pore's liquid any more).
+    pub fn haines(&self, world: &World, f: u32, r_men: f64) -> bool {
+        !matches!(self.meniscus(world, f, r_men), Ok(Some(m)) if m.h_o > 0.0)
     }
 
     /// Whether a face's meniscus drains at radius `r_men` (d1: H_men < κ R̄, R̄ the mean radius
     /// of the throat's grains; no meniscus at all drains too).
     pub fn drains(&self, world: &World, f: u32, r_men: f64) -> bool {
         let side = self.side(world, f, r_men);
+        let rbar = self.mean_radius(world, f);
+        // NaN (no meniscus) drains.
+        side.h_men.is_nan() || side.h_men < self.clusters.drainage_height * rbar
+    }
+
+    /// R̄: the mean radius of face `f`'s grains.
+    fn mean_radius(&self, world: &World, f: u32) -> f64 {
         let p = &world.particles;
-        let rbar = self
-            .face_grains(f)
+        self.face_grains(f)
             .iter()
             .map(|&v| p.radius[v as usize])
             .sum::<f64>()
-            / 3.0;
-        // NaN (no meniscus) drains.
-        side.h_men.is_nan() || side.h_men < self.clusters.drainage_height * rbar
+            / 3.0
     }
 }
 
@@ -367,7 +485,7 @@ pub fn resolve_all(world: &mut World, laws: &Laws) -> Result<u32, BridgeError> {
     let mut r = Ok(());
     for c in &mut liq.clusters {
         let guess = (c.clamp == Clamp::Solved).then_some(c.pressure);
-        match laws.solve_near(world, &c.faces, &[], c.volume, guess) {
+        match laws.solve_near(world, Body::of(c), &[], c.volume, guess) {
             Ok((p, clamp)) => {
                 c.pressure = p;
                 c.clamp = clamp;

@@ -24,14 +24,17 @@ pub enum Clamp {
     UnderFull,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Cluster {
     /// Stable structure id (shared id space with the bridges; never reused).
     pub id: u64,
     /// Stored liquid volume: the control variable.
     pub volume: f64,
-    /// Filled throats (face ids of the network's topology), sorted, no repeats.
+    /// Filled throats (face ids of the network's topology), sorted, no repeats. Every face of
+    /// a filled cell is one of them.
     pub faces: Vec<u32>,
+    /// Filled pore bodies (cell ids), sorted, no repeats (liquid_model.md §3.3).
+    pub cells: Vec<u32>,
     /// ΔP = P_liquid − P_gas from the last solve (< 0: suction).
     pub pressure: f64,
     pub clamp: Clamp,
@@ -61,9 +64,22 @@ pub enum Morphology {
     Heptamer,
     /// Any other bridge number (4, 6, more than 7) [PROPOSED: the brief counts 4 and 6 here].
     Larger,
+    /// One filled pore, four menisci, six bridges.
+    Tetrahedral,
+    /// Any other cluster holding filled pores.
+    PoreCluster,
 }
 
 impl Morphology {
+    /// The class of cluster `c` (with its member bridges counted on `topo`).
+    pub fn of(c: &Cluster, topo: &crate::geometry::delaunay::Triangulation) -> Morphology {
+        match c.cells.len() {
+            0 => Morphology::of_bridges(c.member_bridges(topo)),
+            1 if c.faces.len() == 4 && c.member_bridges(topo) == 6 => Morphology::Tetrahedral,
+            _ => Morphology::PoreCluster,
+        }
+    }
+
     /// The class of a cluster with `bridges` member bridges and no filled pore.
     pub fn of_bridges(bridges: usize) -> Morphology {
         match bridges {

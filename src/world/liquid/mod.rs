@@ -24,6 +24,10 @@ pub struct Liquid {
     pub bridges: Vec<Bridge>,
     /// Liquid clusters (filled throats with their member bridges), in id order.
     pub clusters: Vec<Cluster>,
+    /// Trapped pore bodies (cell ids, sorted): gas enclosed by menisci on all four faces
+    /// (liquid_model.md §3.3). They stay gas and never fill; their menisci follow their
+    /// clusters' pressures. A cell stays trapped while all four of its faces are filled.
+    pub trapped: Vec<u32>,
     /// Total liquid volume when the liquid was put in (the conservation reference).
     pub total: f64,
     /// Liquid put in but not yet condensed into the bridges (nonzero only between the start
@@ -54,6 +58,7 @@ impl Liquid {
             film: vec![0.0; n],
             bridges: Vec::new(),
             clusters: Vec::new(),
+            trapped: Vec::new(),
             total: 0.0,
             pending: 0.0,
             next_structure: 1,

@@ -665,6 +665,13 @@ impl BridgeTable {
             uk = un;
             n += 1;
             if n > SCAN_LIMIT {
+                // Above v_max the edge rule holds u√V at the edge column's value for the same
+                // t = S/S_f, so at a gap past the fold of v_max u(V) rises towards 0⁻ as V → ∞
+                // without a top: the last node scanned stands for it (its u ≤ 0 admits no
+                // bridge at any suction a cluster holds).
+                if k >= nv && uk <= 0.0 {
+                    break;
+                }
                 return Err(BridgeError::NoConvergence("pressure lookup: branch top"));
             }
         }

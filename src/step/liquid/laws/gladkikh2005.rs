@@ -729,6 +729,32 @@ pub fn i2_min_delta(m: &Meniscus, v: usize, u_vl: V3) -> Result<f64, MeniscusErr
     Ok(angle(m.u_c[v], u) - m.omega[v])
 }
 
+/// i3, the seed's "the centres of two menisci O inside one pore body touch": the centres of
+/// the menisci `m1`, `m2` of two faces of one cell (slot `v1` of `m1`'s throat and `v2` of
+/// `m2`'s being a grain they share) have met. Each centre moves into the cell along its face
+/// normal as R_men grows; they have met once each has reached the other's height above the
+/// other's face, (O₁ − O₂)·n₂ ≤ 0 and (O₂ − O₁)·n₁ ≤ 0 (both become true together where the
+/// centres coincide: in a regular cell at its circumcentre, i.e. with i4), or when seen from the
+/// shared grain they are within the angle `tau` (rad): angle(û_C1,v, û_C2,v) ≤ τ.
+///
+/// \[Our choice.\] The brief's proposed test angle(û_C1,v, û_C2,v) ≤ ω₁ + ω₂ + τ (the contact
+/// circles on the shared grain touch) fires at R_men = 0.2179 in the regular cell, 3 % before
+/// the centres meet at 0.22545, contrary to the brief's own i3 ≡ i4 there and to the seed's
+/// "centres touch"; this form keeps both.
+pub fn i3_touches(
+    m1: &Meniscus,
+    v1: usize,
+    m2: &Meniscus,
+    v2: usize,
+    tau: f64,
+) -> Result<bool, MeniscusError> {
+    check_vertex(v1)?;
+    check_vertex(v2)?;
+    let d = sub(m2.centre, m1.centre);
+    let met = dot(d, m1.normal) <= 0.0 && dot(d, m2.normal) >= 0.0;
+    Ok(met || angle(m1.u_c[v1], m2.u_c[v2]) <= tau)
+}
+
 /// i2 as the seed prints it, ψ_v + δ_vl > φ_v (φ_v = [`Throat::face_edge_angle`] towards
 /// `p_l`); kept as the seed-literal option of [`i2_touches`], which it equals plus ω_v when C_v,
 /// P_l and n_c are coplanar.
