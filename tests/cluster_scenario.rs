@@ -2,7 +2,9 @@
 //! the start of the shear condenses into trimers, pentamers and larger clusters that persist
 //! while the sample shears; the liquid volume is conserved every step (the step refuses a
 //! violation); the run is bitwise reproducible — repeated, resumed from a checkpoint in the
-//! middle of the shear (fresh workspace, geometry rebuilt), and on two threads.
+//! middle of the shear (fresh workspace, geometry rebuilt), and on two threads. The same with
+//! filled pores: at W_c = 5 % with `pore_filling = "fill"` pore bodies fill (and drain) while
+//! it shears, with the same guarantees.
 
 mod common;
 use common::*;
@@ -42,15 +44,34 @@ fn settled() -> &'static (World, wetgran::params::Params) {
 }
 
 const SHEAR: u64 = 200;
+/// Shear steps of the filled-pore case (its steps cost more).
+const SHEAR_FILLED: u64 = 40;
 
 /// Digests after every shear step, and the world at the end.
 fn shear(threads: u32, resume_at: Option<u64>) -> (Vec<[u8; 32]>, World) {
+    shear_with(threads, resume_at, SHEAR, |_| {})
+}
+
+/// W_c = 5 % with filled pores.
+fn filled(p: &mut wetgran::params::Params) {
+    let l = p.liquid.as_mut().expect("wet");
+    l.liquid_content = Some(0.05);
+    l.clusters.pore_filling = wetgran::params::PoreFilling::Fill;
+}
+
+fn shear_with(
+    threads: u32,
+    resume_at: Option<u64>,
+    steps: u64,
+    edit: impl Fn(&mut wetgran::params::Params),
+) -> (Vec<[u8; 32]>, World) {
     let (w0, p0) = settled();
     let (mut w, mut p) = (w0.clone(), p0.clone());
     p.threads = threads;
+    edit(&mut p);
     let mut ws = wetgran::step::Workspace::default();
     let mut out = Vec::new();
-    for k in 0..SHEAR {
+    for k in 0..steps {
         if resume_at == Some(k) {
             let h = wetgran::io::checkpoint::header_for(&w, "clusters", "hash", "shear");
             let bytes = wetgran::io::checkpoint::encode(&h, &w, "");
@@ -91,5 +112,19 @@ fn repeated_resumed_and_threaded_shears_are_identical() {
     let (r, _) = shear(1, Some(SHEAR / 2));
     assert_eq!(a, r, "resumed at step {} of the shear", SHEAR / 2);
     let (t, _) = shear(2, None);
+    assert_eq!(a, t, "two threads");
+}
+
+#[test]
+fn pores_fill_under_shear_reproducibly() {
+    let (a, w) = shear_with(1, None, SHEAR_FILLED, filled);
+    let l = w.liquid.as_ref().expect("wet");
+    let counts = wetgran::analysis::observe::liquid_counts(&w);
+    assert!(counts.filled_cells > 0, "{counts:?}");
+    assert!(counts.cluster_fraction > 0.5, "{counts:?}");
+    assert!((l.volume() - l.total).abs() <= 1e-12 * l.total);
+    let (r, _) = shear_with(1, Some(SHEAR_FILLED / 2), SHEAR_FILLED, filled);
+    assert_eq!(a, r, "resumed at step {} of the shear", SHEAR_FILLED / 2);
+    let (t, _) = shear_with(2, None, SHEAR_FILLED, filled);
     assert_eq!(a, t, "two threads");
 }
