@@ -215,6 +215,15 @@ pub static TABLE: &[Entry] = &[
     one("trapped_cells", "1", "pore bodies holding gas enclosed by menisci on all four faces", |r| {
         int(r.liquid.trapped_cells)
     }),
+    one("fills_refused", "1", "after the step's instability loop: pore-filling criteria (i2–i4) holding at cells where liquid may not live (wall layers, inverted, flat, poke-through or clamped cells, hull cells), left pinned", |r| {
+        int(r.stats.bridges.unwrap_or_default().refused_fills)
+    }),
+    one("fills_held", "1", "after the step's instability loop: pore fills held back by the anti-oscillation rule (the new cluster would drain)", |r| {
+        int(r.stats.bridges.unwrap_or_default().held_fills)
+    }),
+    one("drains_closed", "1", "after the step's instability loop: d2 candidates on poke-through throats (no throat opening), not drained", |r| {
+        int(r.stats.bridges.unwrap_or_default().closed_throats)
+    }),
     one("cluster_liquid_fraction", "1", "Σ cluster volumes / liquid put in (0 when dry)", |r| {
         Cell::Real(r.liquid.cluster_fraction)
     }),
@@ -343,7 +352,8 @@ mod tests {
              natural_residual,natural_residual_max,converged,sliding_fraction,max_penetration,\
              Lx,Ly,Lz,volume,solid_fraction,eps_a,eps_v,sigma1,sigma3,q,coordination,\
              non_rattlers,bridges,trimers,pentamers,heptamers,larger_clusters,\
-             tetrahedral_clusters,pore_clusters,filled_cells,trapped_cells,\
+             tetrahedral_clusters,pore_clusters,filled_cells,trapped_cells,fills_refused,\
+             fills_held,drains_closed,\
              cluster_liquid_fraction,largest_cluster_volume,event_sweep_cap,pore_filling_pinned,\
              liquid_volume_error,i1_pairs",
         );

@@ -546,8 +546,8 @@ fn write_outputs(
 /// tetrahedra, filled throats as triangles and member bridges as lines; cell data `structure_id` (colour clusters by it), `volume`
 /// (a cluster's whole volume on each of its cells), `pressure` (a cluster's ΔP; 0 on grains and
 /// isolated bridges, whose pressure the default law does not give) and `kind`
-/// (0 grain, 1 isolated bridge, 2 member bridge, 3 filled throat, 4 filled pore body), all on
-/// the saved topology.
+/// (0 grain, 1 isolated bridge, 2 member bridge, 3 filled throat, 4 filled pore body, 5 trapped
+/// gas cell), all on the saved topology.
 pub fn liquid_grid(world: &crate::world::World) -> anyhow::Result<UnstructuredGrid> {
     use crate::io::vtk::{VTK_LINE, VTK_VERTEX};
     let p = &world.particles;
@@ -583,6 +583,15 @@ pub fn liquid_grid(world: &crate::world::World) -> anyhow::Result<UnstructuredGr
             crate::io::vtk::VTK_TETRA => 4,
             _ => 2,
         });
+    }
+    if let Some(net) = &liq.network {
+        for &c in &liq.trapped {
+            grid.push_cell(crate::io::vtk::VTK_TETRA, &net.topology().cells[c as usize]);
+            sid.push(0.0);
+            vol.push(0.0);
+            pres.push(0.0);
+            kind.push(5);
+        }
     }
     grid.add_point_data_f64("radius", p.radius.clone())?;
     grid.add_point_data_f64("film", liq.film.clone())?;
