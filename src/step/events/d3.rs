@@ -139,6 +139,7 @@ impl Rule for Scratch {
                 }
                 for &k in &self.members {
                     st.liq.clusters[k as usize].volume += share;
+                    st.fed.push(st.liq.clusters[k as usize].id);
                 }
             } else {
                 st.liq.film[g] += half;

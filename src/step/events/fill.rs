@@ -270,12 +270,14 @@ pub fn drains_somewhere(world: &World, laws: &Laws, body: Body, dp: f64) -> bool
 /// where it would drain (the anti-oscillation rule then pins the imbibition). V_c is monotone
 /// in R_men, so the body drains exactly when `volume` falls below V_c at R*, the largest
 /// radius below which one of its throats drains: that one evaluation settles most refusals
-/// without a solve; the solve's pressure is then checked directly.
+/// without a solve; the solve (from `guess`, see [`Laws::solve_near`]) is then checked
+/// directly.
 pub fn holding_pressure(
     world: &World,
     laws: &Laws,
     body: Body,
     volume: f64,
+    guess: Option<f64>,
 ) -> Result<Option<(f64, Clamp)>, BridgeError> {
     let topo = laws.pores.topology();
     let mut r_star: f64 = 0.0;
@@ -295,7 +297,7 @@ pub fn holding_pressure(
             return Ok(None);
         }
     }
-    let (pressure, clamp) = laws.solve(world, body, &[], volume)?;
+    let (pressure, clamp) = laws.solve_near(world, body, &[], volume, guess)?;
     if drains_somewhere(world, laws, body, pressure) {
         return Ok(None);
     }
@@ -416,7 +418,9 @@ impl<T: Test> Rule for Fill<T> {
             cells: &self.cells,
         };
         let (pressure, clamp) = if cx.liquid.clusters.anti_oscillation {
-            match holding_pressure(cx.world, laws, body, volume)? {
+            // A pore added to a cluster moves its pressure little: warm start from it.
+            let guess = (cl.clamp == Clamp::Solved).then_some(cl.pressure);
+            match holding_pressure(cx.world, laws, body, volume, guess)? {
                 Some(x) => x,
                 None => {
                     self.pinned += 1;
@@ -424,7 +428,8 @@ impl<T: Test> Rule for Fill<T> {
                 }
             }
         } else {
-            laws.solve(cx.world, body, &[], volume)?
+            let guess = (cl.clamp == Clamp::Solved).then_some(cl.pressure);
+            laws.solve_near(cx.world, body, &[], volume, guess)?
         };
         Ok(Some(Plan::Fill {
             volume,

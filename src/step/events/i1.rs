@@ -152,7 +152,8 @@ impl Rule for Scratch {
             faces: &self.union,
             cells: &self.cells,
         };
-        let Some((pressure, clamp)) = super::fill::holding_pressure(cx.world, laws, body, volume)?
+        let Some((pressure, clamp)) =
+            super::fill::holding_pressure(cx.world, laws, body, volume, None)?
         else {
             return Ok(None);
         };

@@ -109,6 +109,8 @@ pub struct EventScratch {
     d1: d1::Scratch,
     d2: d2::Scratch,
     owners: owners::Owners,
+    /// Ids of the clusters whose volume changed without a solve in the current sweep.
+    fed: Vec<u64>,
     /// The record being built (reused).
     event: Event,
 }
@@ -132,6 +134,9 @@ pub struct State<'a> {
     pub new: &'a mut Vec<Bridge>,
     pub stats: &'a mut BridgeStats,
     pub owners: &'a mut owners::Owners,
+    /// Clusters whose volume an event changed without re-solving their pressure (d3's share
+    /// of a rupture): re-solved when the sweep ends.
+    pub fed: &'a mut Vec<u64>,
 }
 
 /// One criterion. `candidates` lists the step's candidates in the order they are applied;
@@ -320,12 +325,14 @@ fn stages(
     };
     let mut res = Resolver::new(sink, world.clock.step, how.stop);
     s.adj.build(&liq.bridges, world.particles.len());
+    s.fed.clear();
     let mut st = State {
         liq,
         adj: &mut s.adj,
         new: &mut s.new,
         stats,
         owners: &mut s.owners,
+        fed: &mut s.fed,
     };
     let mut rules = Rules {
         i1: &mut s.i1,
@@ -443,16 +450,22 @@ pub fn sweeps(
         if res.applied == before {
             return Ok(false);
         }
-        // Events changed volumes (a rupture shares liquid with clusters): every cluster's
-        // pressure is re-solved before the next sweep tests it.
-        if let Some(laws) = &cx.laws {
+        // A rupture shares liquid with clusters: those are re-solved before the next sweep
+        // tests them (every other event leaves its clusters solved).
+        if let (Some(laws), false) = (&cx.laws, st.fed.is_empty()) {
+            st.fed.sort_unstable();
+            st.fed.dedup();
             for c in &mut st.liq.clusters {
+                if st.fed.binary_search(&c.id).is_err() {
+                    continue;
+                }
                 let guess = (c.clamp == crate::world::Clamp::Solved).then_some(c.pressure);
                 let body = crate::step::liquid::pressure::Body::of(c);
                 let (dp, clamp) = laws.solve_near(cx.world, body, &[], c.volume, guess)?;
                 c.pressure = dp;
                 c.clamp = clamp;
             }
+            st.fed.clear();
         }
         if sweep + 1 == cap {
             st.stats.sweep_cap_reached = true;
