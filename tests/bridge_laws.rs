@@ -797,6 +797,8 @@ fn solver_domain_contact_angles_and_ratios() {
             cases.push((th, 0.2, v));
         }
     }
+    // θ = 0, equal spheres, V = 1e-7: the contact lies within a fraction of a step of ψ = 90°.
+    cases.push((0.0, 1.0, 1e-7));
     for (th, r, v) in cases {
         let br = yl::stable_branch(v, r, f64::to_radians(th), &o)
             .unwrap_or_else(|e| panic!("θ = {th}°, r = {r}, V = {v}: {e}"));

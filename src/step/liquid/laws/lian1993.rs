@@ -50,7 +50,10 @@
 //! (u for S = 0 at fixed δ1; δ1 for V). The fold is refined by Brent maximisation of S on a local
 //! chart; a requested S by a Brent root between the two branch points around it (both finders:
 //! [`crate::math::roots`]). A final
-//! convergence check re-shoots the solution with twice the steps.
+//! convergence check re-shoots the solution with twice the steps. A step that would carry the
+//! profile into cos ψ ≤ 0 is retaken in halves (down to 1/1024 of a step): at θ ≈ 0 and small V
+//! the contact lies within a fraction of a step of ψ = 90° (ψ_end = 90° − θ − δ2), and a full
+//! step overshot it (this failed θ = 0 at V = 1e-7).
 //!
 //! **Branch choice (the source does not say).** At fixed V, S rises from 0 along the branch to a
 //! maximum S_fold and falls again. We return the **stable branch**, the one connected to the
@@ -63,9 +66,8 @@
 //! from contact to the fold (`tests/bridge_laws.rs` `solver_domain_contact_angles_and_ratios`)
 //! for θ = 0 … 40°, r = 0.5 … 1 (0.999, 0.9999 and 1 included) and V = 1e-5 … 0.1 R1³, except
 //! r = 0.5 at V = 0.1 for θ ≥ 25°; r = 0.2 up to V = 1e-3; at
-//! θ = 5°, r = 1 from V = 1e-7 to 0.5 R1³. Not reached: δ2 ≥ 90° (at θ = 5°: r = 0.5 at V ≳ 0.13,
-//! 0.6 at V ≳ 0.25, 0.7 at V ≳ 0.35) and θ = 0 at V = 1e-7 (the continuation
-//! step fails near S ≈ 0.1 S_f).
+//! θ = 5°, r = 1 from V = 1e-7 to 0.5 R1³, and at θ = 0 down to V = 1e-7. Not reached: δ2 ≥ 90°
+//! (at θ = 5°: r = 0.5 at V ≳ 0.13, 0.6 at V ≳ 0.25, 0.7 at V ≳ 0.35).
 //!
 //! **Robustness (why some steps look defensive).** Three failure modes used to abort
 //! valid bridges at larger θ and for near-equal spheres: a secant step of the continuation
@@ -266,21 +268,31 @@ pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot
         s: -cos(delta1 + theta),
         w: 0.0,
     };
-    let mut neck: Option<(f64, f64)> = None; // (step index + fraction, ρn)
+    let mut neck: Option<(f64, f64)> = None; // (position in steps, ρn)
     let mut armed = false;
     let max_steps = 40 * steps;
     let mut end: Option<(f64, Y)> = None;
-    for i in 0..max_steps {
-        let y1 = ode.step(&y, h)?;
+    // Position along τ in steps of h, and the current step: h, or a fraction of it where a full
+    // step overshoots into cos ψ ≤ 0 (a steep contact at θ ≈ 0: ψ_end = 90° − θ − δ2).
+    let (mut pos, mut hs) = (0.0, h);
+    while pos < max_steps as f64 {
+        let y1 = match ode.step(&y, hs) {
+            Ok(y1) => y1,
+            Err(_) if hs > h / 1024.0 => {
+                hs *= 0.5;
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         if neck.is_none() && y.s < 0.0 && y1.s >= 0.0 {
-            let (t, yn) = ode.refine(&y, h, &neck_fn, &y1)?;
-            neck = Some((i as f64 + t / h, yn.rho));
+            let (t, yn) = ode.refine(&y, hs, &neck_fn, &y1)?;
+            neck = Some((pos + t / h, yn.rho));
         }
         if valid(&y1) {
             let g1 = contact(&y1);
             if armed && g1 >= 0.0 {
-                let (t, ye) = ode.refine(&y, h, &contact, &y1)?;
-                end = Some((i as f64 + t / h, ye));
+                let (t, ye) = ode.refine(&y, hs, &contact, &y1)?;
+                end = Some((pos + t / h, ye));
                 break;
             }
             armed = g1 < 0.0;
@@ -291,6 +303,8 @@ pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot
             ));
         }
         y = y1;
+        pos += hs / h;
+        hs = (2.0 * hs).min(h);
     }
     let (t_end, e) = end.ok_or(BridgeError::OutOfDomain(
         "profile does not meet sphere 2 within the integration range",
