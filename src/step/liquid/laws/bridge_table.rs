@@ -18,14 +18,14 @@
 //! ([`BridgeTable::default_table`]) holds: θ = 5° (the seed's angle) only; r = 0.5, 0.6, …, 1.0;
 //! V = 1e-7 … 0.5 R1³ in 48 nodes uniform in ln V (spacing 0.328); S from 0 to S_f in 21 nodes.
 //! A ratio outside the grid is a typed [`BridgeError::OutsideTable`]; beyond the fold and
-//! outside the volume range, see below. At r ≤ 0.7 the largest volumes (r = 0.5: V ≳ 0.13;
-//! 0.6: ≳ 0.25; 0.7: ≳ 0.35 R1³) wet sphere 2 up to its equator, outside [`super::lian1993`]:
-//! those columns are [`BridgeError::OutOfDomain`]; a query whose cubic r-stencil needs one
-//! falls back to linear interpolation between the two bracketing ratios (so 0.8 ≤ r ≤ 1 reach
-//! V = 0.5), and errors only if one of those is outside too.
+//! outside the volume range, see below. Every column of the default grid solves (at r = 0.5,
+//! V = 0.5 the contact bridge wets sphere 2 past its equator, δ2 = 92°). A column a grid puts
+//! outside [`super::lian1993`] is [`BridgeError::OutOfDomain`]; a query whose cubic r-stencil
+//! needs one falls back to linear interpolation between the two bracketing ratios, and errors
+//! only if one of those is outside too.
 //!
 //! **Columns on demand.** One (r, V) column (a traced branch plus 19 solves on it) takes
-//! 40–120 ms, the whole default grid ≈ 12 s on a 2-core VM, too long to build up front. So each
+//! 40–180 ms, the whole default grid ≈ 14 s on a 2-core VM, too long to build up front. So each
 //! column is solved on first use and kept ([`OnceLock`] per column): a monodisperse run only
 //! touches the r = 1 columns near its volumes (all 48 of them: ≈ 2.5 s). A column's values do
 //! not depend on when or by which thread it is built, so results stay bit-identical.

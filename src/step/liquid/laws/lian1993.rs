@@ -25,8 +25,10 @@
 //! ```
 //!
 //! from the contact line on sphere 1 (filling half-angle δ1): ρ = sin δ1, z = cos δ1,
-//! ψ1 = δ1 + θ − π/2, to the first point with ψ ≥ −θ where the profile meets sphere 2 at contact
-//! angle θ: ρ = r cos(θ + ψ), δ2 = π/2 − θ − ψ. Then
+//! ψ1 = δ1 + θ − π/2, to a point where the profile meets sphere 2 at contact angle θ: a zero of
+//! the contact function g = ρ − r cos(θ + ψ), with δ2 = π/2 − θ − ψ (which zero: "Charts"
+//! below; past sphere 2's equator, δ2 > 90°, the meridian meets it still descending, ψ < −θ).
+//! Then
 //!
 //! ```text
 //! S = z_end + r cos δ2 − 1 − r
@@ -40,7 +42,8 @@
 //! integrator does not use it, so their agreement measures the integration error.
 //!
 //! **Numerics (all deterministic, plain f64, `crate::math` trigonometry).** Classical RK4 with a
-//! fixed step in the parameter τ, dτ = √(κ² + 1/sin²δ1) dσ, which spreads the steps over both
+//! fixed step in the parameter τ, dτ = √(κ² + 1/ρ₀²) dσ (ρ₀ = sin δ1, the radius of the contact
+//! line shot from), which spreads the steps over both
 //! turning angle and arc length (a thin, strongly curved bridge at small V gets as many steps as
 //! a long one); (c, s) are renormalised after each step. The neck and the end point are found
 //! inside their step by a Brent root over the length of one partial RK4 step. At fixed V the
@@ -55,19 +58,44 @@
 //! the contact lies within a fraction of a step of ψ = 90° (ψ_end = 90° − θ − δ2), and a full
 //! step overshot it (this failed θ = 0 at V = 1e-7).
 //!
+//! **Charts (where the source is silent).** A shot maps two parameters to a bridge, and no one
+//! such map covers every branch. The zeros of g along a profile come in pairs (g falls through
+//! 0, then rises through it) that merge and vanish where g only touches 0; there the map folds,
+//! and a branch that reaches the fold goes on along the other zero of the pair. So picking "the
+//! first valid zero" does not settle which contact is the bridge: near a fold both zeros of a
+//! pair are bridges (the same u and δ1, other S and V), and the physical one is the zero the
+//! traced branch is connected to. This is what bounded the original solver, which shot from
+//! sphere 1 and took the first rising zero where δ2 ≤ 90° (after g < 0 there): as V grows, its
+//! contact on sphere 2 merges with the falling zero before it at δ2 ≈ 85–90°, and the contact
+//! bridges of larger volume sit on that falling zero, past the equator. The solver therefore
+//! keeps an atlas of four charts ([`Chart::ALL`]): shot from sphere 1, parameters (u, δ1), or from
+//! sphere 2, parameters (u, δ2) with δ2 up to 180° − θ; ending at the first rising zero (where
+//! the far filling angle is ≤ 90°, after g < 0 there) or at the first falling zero. A
+//! continuation step that cannot be taken in its chart continues from the same bridge in the first
+//! other chart that shoots it again (both filling angles within 1e-7 rad); each branch point
+//! records its chart ([`StableBranch::charts`]). A contact bridge the original chart cannot reach
+//! directly is found by following the contact bridges (S = 0) up in volume, through the charts,
+//! from one 10–1000× smaller that it can. Where the original chart succeeds, nothing else runs.
+//!
 //! **Branch choice (the source does not say).** At fixed V, S rises from 0 along the branch to a
 //! maximum S_fold and falls again. We return the **stable branch**, the one connected to the
 //! contact (small-gap) solution, between S = 0 and the fold. S_fold(V) is the rupture gap of a
 //! volume-controlled bridge: no solution exists for S > S_fold.
 //!
-//! **Validity.** Filling angles below 90° − θ, a profile that stays a graph ρ(z) (cos ψ > 0, no
-//! re-entrant nodoid) and meets sphere 2 below its equator (δ2 < 90°). Outside, typed errors
-//! ([`BridgeError::OutOfDomain`], [`BridgeError::NoConvergence`]), never panics. Branches traced
-//! from contact to the fold (`tests/bridge_laws.rs` `solver_domain_contact_angles_and_ratios`)
-//! for θ = 0 … 40°, r = 0.5 … 1 (0.999, 0.9999 and 1 included) and V = 1e-5 … 0.1 R1³, except
-//! r = 0.5 at V = 0.1 for θ ≥ 25°; r = 0.2 up to V = 1e-3; at
-//! θ = 5°, r = 1 from V = 1e-7 to 0.5 R1³, and at θ = 0 down to V = 1e-7. Not reached: δ2 ≥ 90°
-//! (at θ = 5°: r = 0.5 at V ≳ 0.13, 0.6 at V ≳ 0.25, 0.7 at V ≳ 0.35).
+//! **Validity.** A profile that stays a graph ρ(z) up to the far contact (cos ψ > 0, no
+//! re-entrant nodoid), with a filling angle on the sphere it is shot from below 90° − θ on
+//! sphere 1 or 180° − θ on sphere 2. Outside, typed errors ([`BridgeError::OutOfDomain`],
+//! [`BridgeError::NoConvergence`]), never panics. Branches traced from contact to the fold
+//! (`tests/bridge_laws.rs` `solver_domain_contact_angles_and_ratios`) for θ = 0 … 40°,
+//! r = 0.2 … 1 (0.999, 0.9999 and 1 included) and V = 1e-5 … 0.1 R1³; at θ = 5° for
+//! r = 0.5 … 0.7 up to V = 0.5 and for r = 1 from V = 1e-7 to 0.5; at θ = 0 for r = 1 down to
+//! V = 1e-7. Contacts past sphere 2's equator among them: r = 0.2 at V = 0.1 (δ2 = 102–110°)
+//! and r = 0.5 at V = 0.5, θ = 5° (δ2 = 92°). Not reached: θ = 0 with r = 0.2 from V ≈ 0.36
+//! (δ1 near 90° there; the shots turn back, cos ψ ≤ 0, before meeting sphere 2). Equal spheres
+//! at θ ≳ 30°: before the symmetric branch's own fold its contact on sphere 2 becomes a double
+//! zero of g, where a family with δ1 ≠ δ2 crosses it; the branch goes on along the original
+//! chart's zero onto that family, on which S falls, so the rupture gap returned is the crossing
+//! (at θ = 40° the symmetric branch's fold lies up to 1.2 % further).
 //!
 //! **Robustness (why some steps look defensive).** Three failure modes used to abort
 //! valid bridges at larger θ and for near-equal spheres: a secant step of the continuation
@@ -75,6 +103,9 @@
 //! point); the fold maximiser probing the tangent line beyond where the normal meets the branch
 //! (such points now count as "no bridge"); and the contact-suction bracket growing u into
 //! profiles that turn back before sphere 2 (now bisected back towards the last shootable u).
+//! Outside the original chart, continuation steps adapt (from twice the last accepted length)
+//! and a step that had to shrink below 1/64 of nominal first tries another chart: a chart is
+//! left near its fold rather than at it.
 use super::{check_gap, check_ratio, check_theta, check_volume, BridgeError};
 use crate::math::roots::{brent_min, brent_root};
 use crate::math::{atan2, cos, sin};
@@ -236,36 +267,128 @@ fn cap(rad: f64, delta: f64) -> f64 {
     PI * rad * rad * rad * h * h * (3.0 - h) / 3.0
 }
 
+/// Which sphere a profile is shot from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// Sphere 1 (R1 = 1): the chart's parameters are (u, δ1).
+    Sphere1,
+    /// Sphere 2 (radius r): the chart's parameters are (u, δ2); δ2 may pass 90°.
+    Sphere2,
+}
+
+/// Which zero of the contact function g = ρ − R cos(θ + ψ) of the far sphere (radius R) ends
+/// the profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Root {
+    /// The first rising zero (g from − to +) where the far sphere's filling angle is ≤ 90°.
+    Rising,
+    /// The first falling zero (g from + to −), at any filling angle below 180°.
+    Falling,
+}
+
+/// A chart of the bridge solutions: the parameters a profile is shot from and which contact
+/// ends it. No one chart covers every branch (module docs, "Charts").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Chart {
+    pub start: Start,
+    pub root: Root,
+}
+
+impl Chart {
+    /// The original chart: from sphere 1, ending at the first rising zero.
+    pub const SPHERE1: Chart = Chart {
+        start: Start::Sphere1,
+        root: Root::Rising,
+    };
+    /// Every chart, in the order they are tried.
+    pub const ALL: [Chart; 4] = [
+        Chart::SPHERE1,
+        Chart {
+            start: Start::Sphere2,
+            root: Root::Rising,
+        },
+        Chart {
+            start: Start::Sphere1,
+            root: Root::Falling,
+        },
+        Chart {
+            start: Start::Sphere2,
+            root: Root::Falling,
+        },
+    ];
+    /// The filling angle this chart shoots from.
+    fn delta(self, sh: &Shot) -> f64 {
+        match self.start {
+            Start::Sphere1 => sh.delta1,
+            Start::Sphere2 => sh.delta2,
+        }
+    }
+    /// Charts worth trying between spheres 1 and r (from sphere 2 is the mirror image of from
+    /// sphere 1 for equal spheres).
+    fn usable(self, r: f64) -> bool {
+        r < 1.0 || self.start == Start::Sphere1
+    }
+}
+
 /// Shoots the profile for suction `u` (γ/R1) and filling angle `delta1` (rad) on sphere 1, between
 /// spheres of radius 1 and `r`, contact angle `theta` (rad), with `steps` RK4 steps per unit τ.
 pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot, BridgeError> {
+    shoot_in(Chart::SPHERE1, u, delta1, r, theta, steps)
+}
+
+/// As [`shoot`], from the contact line of the sphere `chart` names, at filling angle `delta` on
+/// it. From sphere 2 the filling angle may pass its equator: 0 < δ2 < 180° − θ.
+pub fn shoot_in(
+    chart: Chart,
+    u: f64,
+    delta: f64,
+    r: f64,
+    theta: f64,
+    steps: u32,
+) -> Result<Shot, BridgeError> {
     check_ratio(r)?;
     check_theta(theta)?;
     if !u.is_finite() {
         return Err(BridgeError::OutOfDomain("non-finite suction"));
     }
-    if !(delta1 > 0.0 && delta1 + theta < FRAC_PI_2) {
-        return Err(BridgeError::OutOfDomain(
-            "filling angle outside (0, 90° - θ)",
-        ));
-    }
+    // Start sphere (radius ra, centred at z = 0) and target sphere (radius rb).
+    let (ra, rb) = match chart.start {
+        Start::Sphere1 => {
+            if !(delta > 0.0 && delta + theta < FRAC_PI_2) {
+                return Err(BridgeError::OutOfDomain(
+                    "filling angle outside (0, 90° - θ)",
+                ));
+            }
+            (1.0, r)
+        }
+        Start::Sphere2 => {
+            // ψ at the start must stay below 90° (a graph ρ(z)).
+            if !(delta > 0.0 && delta + theta < PI) {
+                return Err(BridgeError::OutOfDomain(
+                    "filling angle on sphere 2 outside (0, 180° - θ)",
+                ));
+            }
+            (r, 1.0)
+        }
+    };
     let steps = steps.max(4);
-    let rho1 = sin(delta1);
+    let rho1 = ra * sin(delta);
     let ode = Ode {
         u,
         inv_l2: 1.0 / (rho1 * rho1),
     };
     let (sth, cth) = (sin(theta), cos(theta));
     let h = 1.0 / steps as f64;
-    // Contact function for sphere 2: ρ − r cos(θ + ψ); valid where sin(θ + ψ) ≥ 0 (δ2 ≤ 90°).
-    let contact = |y: &Y| y.rho - r * (cth * y.c - sth * y.s);
+    // Contact function for the target sphere: ρ − rb cos(θ + ψ); valid where sin(θ + ψ) ≥ 0
+    // (filling angle there ≤ 90°).
+    let contact = |y: &Y| y.rho - rb * (cth * y.c - sth * y.s);
     let valid = |y: &Y| sth * y.c + cth * y.s >= 0.0;
     let neck_fn = |y: &Y| y.s;
     let mut y = Y {
         rho: rho1,
-        z: cos(delta1),
-        c: sin(delta1 + theta),
-        s: -cos(delta1 + theta),
+        z: ra * cos(delta),
+        c: sin(delta + theta),
+        s: -cos(delta + theta),
         w: 0.0,
     };
     let mut neck: Option<(f64, f64)> = None; // (position in steps, ρn)
@@ -273,7 +396,7 @@ pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot
     let max_steps = 40 * steps;
     let mut end: Option<(f64, Y)> = None;
     // Position along τ in steps of h, and the current step: h, or a fraction of it where a full
-    // step overshoots into cos ψ ≤ 0 (a steep contact at θ ≈ 0: ψ_end = 90° − θ − δ2).
+    // step overshoots into cos ψ ≤ 0 (a steep contact at θ ≈ 0: ψ_end = 90° − θ − δ_far).
     let (mut pos, mut hs) = (0.0, h);
     while pos < max_steps as f64 {
         let y1 = match ode.step(&y, hs) {
@@ -288,18 +411,29 @@ pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot
             let (t, yn) = ode.refine(&y, hs, &neck_fn, &y1)?;
             neck = Some((pos + t / h, yn.rho));
         }
-        if valid(&y1) {
-            let g1 = contact(&y1);
-            if armed && g1 >= 0.0 {
-                let (t, ye) = ode.refine(&y, hs, &contact, &y1)?;
-                end = Some((pos + t / h, ye));
-                break;
+        match chart.root {
+            Root::Rising => {
+                if valid(&y1) {
+                    let g1 = contact(&y1);
+                    if armed && g1 >= 0.0 {
+                        let (t, ye) = ode.refine(&y, hs, &contact, &y1)?;
+                        end = Some((pos + t / h, ye));
+                        break;
+                    }
+                    armed = g1 < 0.0;
+                }
             }
-            armed = g1 < 0.0;
+            Root::Falling => {
+                if contact(&y) > 0.0 && contact(&y1) <= 0.0 {
+                    let (t, ye) = ode.refine(&y, hs, &|q: &Y| -contact(q), &y1)?;
+                    end = Some((pos + t / h, ye));
+                    break;
+                }
+            }
         }
         if cth * y1.c - sth * y1.s <= 0.0 {
             return Err(BridgeError::OutOfDomain(
-                "profile does not meet sphere 2 at the contact angle",
+                "profile does not meet the other sphere at the contact angle",
             ));
         }
         y = y1;
@@ -307,20 +441,24 @@ pub fn shoot(u: f64, delta1: f64, r: f64, theta: f64, steps: u32) -> Result<Shot
         hs = (2.0 * hs).min(h);
     }
     let (t_end, e) = end.ok_or(BridgeError::OutOfDomain(
-        "profile does not meet sphere 2 within the integration range",
+        "profile does not meet the other sphere within the integration range",
     ))?;
     // A neck beyond the contact point is not part of this bridge.
     let neck = neck.filter(|(t, _)| *t <= t_end).map(|(_, rn)| rn);
     let psi_e = atan2(e.s, e.c);
-    let delta2 = FRAC_PI_2 - theta - psi_e;
-    let cd2 = sth * e.c + cth * e.s; // cos δ2 = sin(θ + ψ)
-    let sd2 = cth * e.c - sth * e.s; // sin δ2 = cos(θ + ψ)
-    let gap = e.z + r * cd2 - 1.0 - r;
-    let volume = PI * e.w - cap(1.0, delta1) - cap(r, delta2);
-    let f1 = rho1 * sin(delta1 + theta) + 0.5 * u * rho1 * rho1;
-    let rs2 = r * sd2;
-    let f2 = rs2 * e.c + 0.5 * u * rs2 * rs2; // sin(δ2 + θ) = cos ψ_end
+    let delta_b = FRAC_PI_2 - theta - psi_e;
+    let cdb = sth * e.c + cth * e.s; // cos δb = sin(θ + ψ)
+    let sdb = cth * e.c - sth * e.s; // sin δb = cos(θ + ψ)
+    let gap = e.z + rb * cdb - ra - rb;
+    let volume = PI * e.w - cap(ra, delta) - cap(rb, delta_b);
+    let fa = rho1 * sin(delta + theta) + 0.5 * u * rho1 * rho1;
+    let rsb = rb * sdb;
+    let fb = rsb * e.c + 0.5 * u * rsb * rsb; // sin(δb + θ) = cos ψ_end
     let fg = neck.map(|rn| rn + 0.5 * u * rn * rn);
+    let (delta1, delta2, f1, f2) = match chart.start {
+        Start::Sphere1 => (delta, delta_b, fa, fb),
+        Start::Sphere2 => (delta_b, delta, fb, fa),
+    };
     Ok(Shot {
         u,
         delta1,
@@ -399,12 +537,37 @@ fn contact_suction(
     })
 }
 
-/// The contact (S = 0) bridge of volume `v`: V grows with δ1 along S = 0, so a bracketed Brent in
-/// δ1 over `contact_suction` (private: the contact bridge's suction at fixed δ1).
+/// The contact (S = 0) bridge of volume `v`, in the first chart that reaches it: found directly
+/// in [`Chart::SPHERE1`] where it can be, else by following the contact bridges up in volume.
 pub fn contact_solution(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Shot, BridgeError> {
+    contact_in_chart(v, r, theta, opts).map(|(sh, _)| sh)
+}
+
+/// [`contact_solution`] and the chart it was solved in.
+fn contact_in_chart(
+    v: f64,
+    r: f64,
+    theta: f64,
+    opts: &Options,
+) -> Result<(Shot, Chart), BridgeError> {
     check_volume(v)?;
     check_ratio(r)?;
     check_theta(theta)?;
+    match direct_contact(v, r, theta, opts) {
+        Ok(sh) => Ok((sh, Chart::SPHERE1)),
+        Err(e @ (BridgeError::OutOfDomain(_) | BridgeError::NoConvergence(_))) => {
+            contact_by_continuation(v, r, theta, opts).map_err(|e2| match e2 {
+                BridgeError::OutOfDomain(_) => e2,
+                _ => e,
+            })
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The contact bridge of volume `v` in [`Chart::SPHERE1`]: V grows with δ1 along S = 0, so a
+/// bracketed Brent in δ1 over `contact_suction` (the contact bridge's suction at fixed δ1).
+fn direct_contact(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Shot, BridgeError> {
     let dmax = FRAC_PI_2 - theta;
     // Small-volume guess: V ≈ (π/2) R* δ⁴ (toroidal, harmonic radius R*), ×1.3 from §10.2 data;
     // u δ² ≈ 1.7/R*.
@@ -481,8 +644,21 @@ pub fn contact_solution(v: f64, r: f64, theta: f64, opts: &Options) -> Result<Sh
     at(dc, &mut u_last)
 }
 
-/// The fixed-volume curve G(δ1, u) = V/v − 1 = 0 in scaled variables x = (δ1/sd, u/su).
+/// What a [`Curve`] holds fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fixed {
+    /// The volume: G = V/v − 1 (the branch from contact to the fold).
+    Volume,
+    /// Contact: G = S/v^⅓ (the contact bridges of growing volume).
+    Contact,
+}
+
+/// The curve G(δ, u) = 0 of bridges at fixed volume (or at contact) in one chart, in scaled
+/// variables x = (δ/sd, u/su), δ the chart's filling angle.
+#[derive(Clone, Copy)]
 struct Curve<'a> {
+    chart: Chart,
+    fixed: Fixed,
     v: f64,
     r: f64,
     theta: f64,
@@ -491,19 +667,42 @@ struct Curve<'a> {
     opts: &'a Options,
 }
 
-impl Curve<'_> {
+/// Chart changes allowed along one walk (see [`Walk::step`] for when it changes chart).
+const MAX_CHART_SWITCHES: u32 = 8;
+
+impl<'a> Curve<'a> {
+    /// The same curve in `chart` (scaled by the contact bridge's filling angle there).
+    fn in_chart(&self, chart: Chart, contact: &Shot) -> Curve<'a> {
+        Curve {
+            chart,
+            sd: chart.delta(contact),
+            ..*self
+        }
+    }
+    /// `sh`'s point in this chart, if shooting from there finds the same bridge (filling
+    /// angles within 1e-7 rad).
+    fn reshoot(&self, sh: &Shot) -> Option<(f64, f64)> {
+        let x = self.x_of(sh);
+        let (_, o) = self.eval(x).ok()?;
+        ((o.delta1 - sh.delta1).abs() <= 1e-7 && (o.delta2 - sh.delta2).abs() <= 1e-7).then_some(x)
+    }
     fn x_of(&self, sh: &Shot) -> (f64, f64) {
-        (sh.delta1 / self.sd, sh.u / self.su)
+        (self.chart.delta(sh) / self.sd, sh.u / self.su)
     }
     fn eval(&self, x: (f64, f64)) -> Result<(f64, Shot), BridgeError> {
-        let sh = shoot(
+        let sh = shoot_in(
+            self.chart,
             x.1 * self.su,
             x.0 * self.sd,
             self.r,
             self.theta,
             self.opts.steps,
         )?;
-        Ok((sh.volume / self.v - 1.0, sh))
+        let g = match self.fixed {
+            Fixed::Volume => sh.volume / self.v - 1.0,
+            Fixed::Contact => sh.gap / crate::math::cbrt(self.v),
+        };
+        Ok((g, sh))
     }
     /// ∇G by forward differences (G(x) = g0 given).
     fn grad(&self, x: (f64, f64), g0: f64) -> Result<(f64, f64), BridgeError> {
@@ -545,7 +744,7 @@ impl Curve<'_> {
                 return Ok((at(q1), sh1));
             }
             if g1 == g0 {
-                // Stalled at the rounding level of V (tiny bridges): accept a close point.
+                // Stalled at the rounding level of G (tiny bridges): accept a close point.
                 if g1.abs() <= 1e-11 {
                     return Ok((at(q1), sh1));
                 }
@@ -563,6 +762,31 @@ impl Curve<'_> {
         let n = (-t.1, t.0);
         self.correct((base.0 + p * t.0, base.1 + p * t.1), n, dg)
             .map(|(_, sh)| sh)
+    }
+    /// The point of the curve, corrected along the normal of the chord from `xa` to `xb`, where
+    /// `q` of its bridge vanishes (`qab`: q at the two ends, of opposite signs): Brent's root
+    /// along the chord to `xtol`.
+    fn crossing(
+        &self,
+        xa: (f64, f64),
+        xb: (f64, f64),
+        q: impl Fn(&Shot) -> f64,
+        qab: (f64, f64),
+        xtol: f64,
+    ) -> Result<Shot, BridgeError> {
+        let len = ((xb.0 - xa.0) * (xb.0 - xa.0) + (xb.1 - xa.1) * (xb.1 - xa.1)).sqrt();
+        let t = ((xb.0 - xa.0) / len, (xb.1 - xa.1) / len);
+        let dg = self.normal_derivative(xa, t)?;
+        let p = brent_root(
+            |p| self.chart(xa, t, dg, p).map(|sh| q(&sh)),
+            0.0,
+            len,
+            qab.0,
+            qab.1,
+            xtol,
+            200,
+        )?;
+        self.chart(xa, t, dg, p)
     }
     /// Directional derivative of G along the normal of the unit vector t at x.
     fn normal_derivative(&self, x: (f64, f64), t: (f64, f64)) -> Result<f64, BridgeError> {
@@ -596,8 +820,17 @@ pub struct StableBranch {
     pub fold: Fold,
     /// Continuation points with strictly increasing S: `contact` first, the fold last.
     pub points: Vec<Shot>,
-    sd: f64,
+    /// The chart each point was solved in (`charts[k]` for `points[k]`, and for the segment
+    /// that ends there).
+    charts: Vec<Chart>,
     su: f64,
+}
+
+impl StableBranch {
+    /// The chart each of `points` was solved in.
+    pub fn charts(&self) -> &[Chart] {
+        &self.charts
+    }
 }
 
 /// Follows the fixed-volume branch from contact to the fold (pseudo-arclength continuation).
@@ -607,51 +840,246 @@ pub fn stable_branch(
     theta: f64,
     opts: &Options,
 ) -> Result<StableBranch, BridgeError> {
-    let contact = contact_solution(v, r, theta, opts)?;
-    let sd = contact.delta1;
-    let su = contact.u.abs().max(1.0);
-    let cv = Curve {
-        v,
-        r,
-        theta,
-        sd,
-        su,
-        opts,
-    };
-    let mut points = vec![contact];
-    let mut x = cv.x_of(&contact);
-    let mut t_prev: Option<(f64, f64)> = None;
-    let step0 = opts.continuation_step;
-    for _ in 0..2000 {
-        let (g0, _) = cv.eval(x)?;
-        let gr = cv.grad(x, g0)?;
+    let (contact, chart) = contact_in_chart(v, r, theta, opts)?;
+    branch_from(contact, chart, v, r, theta, opts)
+}
+
+/// One step of a [`Walk`]: the unit tangent it took, and the point it reached with its bridge.
+struct Step {
+    t: (f64, f64),
+    x: (f64, f64),
+    shot: Shot,
+}
+
+/// Pseudo-arclength steps along a [`Curve`], which change chart where a step cannot be taken
+/// in the current one.
+struct Walk<'a> {
+    cv: Curve<'a>,
+    /// The current point (the last one accepted) in `cv`'s chart.
+    x: (f64, f64),
+    /// The tangent of the last step, orienting the next one.
+    t_prev: Option<(f64, f64)>,
+    /// The first step increases the filling angle (else decreases it).
+    grow: bool,
+    /// Steps start from twice the last one that worked (else from the nominal length), and a
+    /// step that had to shrink below 1/64 of nominal first tries another chart.
+    adaptive: bool,
+    dl: f64,
+    switches: u32,
+    /// The bridge that scales the filling angle of every chart (`Curve::sd`).
+    reference: Shot,
+}
+
+impl<'a> Walk<'a> {
+    fn new(cv: Curve<'a>, start: &Shot, grow: bool, adaptive: bool) -> Self {
+        Walk {
+            x: cv.x_of(start),
+            cv,
+            t_prev: None,
+            grow,
+            adaptive,
+            dl: cv.opts.continuation_step,
+            switches: 0,
+            reference: *start,
+        }
+    }
+
+    /// The next point from `last` (at `self.x`; `prev` the point before it): the tangent the
+    /// step took, and the point (`accept` moves there). Where no step of any length down to
+    /// 1/2048 of the nominal one can be corrected onto the curve (or, when adaptive, only one
+    /// below 1/64 of it), the walk continues from `last` in the first other chart that shoots the
+    /// same bridge (filling angles within 1e-7 rad): near a fold of one chart (its contact
+    /// becomes a double zero of g) another chart is regular.
+    fn step(&mut self, last: &Shot, prev: Option<&Shot>, r: f64) -> Result<Step, BridgeError> {
+        let step0 = self.cv.opts.continuation_step;
+        loop {
+            match self.try_step()? {
+                Some((dl, next)) if !self.adaptive || dl >= step0 / 64.0 => {
+                    self.dl = dl;
+                    return Ok(next);
+                }
+                Some((dl, next)) => {
+                    if !self.switch(last, prev, r) {
+                        self.dl = dl;
+                        return Ok(next);
+                    }
+                }
+                None => {
+                    if !self.switch(last, prev, r) {
+                        return Err(BridgeError::NoConvergence("continuation step"));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Moves the walk to the first other chart that shoots `last` again; false if none does
+    /// (or the walk has changed chart too often).
+    fn switch(&mut self, last: &Shot, prev: Option<&Shot>, r: f64) -> bool {
+        if self.switches >= MAX_CHART_SWITCHES {
+            return false;
+        }
+        let cv = self.cv;
+        let other = Chart::ALL
+            .into_iter()
+            .filter(|c| *c != cv.chart && c.usable(r))
+            .map(|c| cv.in_chart(c, &self.reference))
+            .find_map(|o| o.reshoot(last).map(|xo| (o, xo)));
+        let Some((other, xo)) = other else {
+            return false;
+        };
+        // Orient the first step in the new chart along the last secant.
+        self.t_prev = prev.map(|p| {
+            let a = other.x_of(p);
+            let l = ((xo.0 - a.0) * (xo.0 - a.0) + (xo.1 - a.1) * (xo.1 - a.1)).sqrt();
+            ((xo.0 - a.0) / l, (xo.1 - a.1) / l)
+        });
+        self.cv = other;
+        self.x = xo;
+        self.switches += 1;
+        self.adaptive = true;
+        self.dl = cv.opts.continuation_step;
+        true
+    }
+
+    /// A step in the current chart from `self.x` and the length it took (None where none can
+    /// be taken: no point, or no gradient, that can be shot there).
+    fn try_step(&self) -> Result<Option<(f64, Step)>, BridgeError> {
+        let (cv, x) = (self.cv, self.x);
+        let Ok((g0, _)) = cv.eval(x) else {
+            return Ok(None);
+        };
+        let Ok(gr) = cv.grad(x, g0) else {
+            return Ok(None);
+        };
         let nn = (gr.0 * gr.0 + gr.1 * gr.1).sqrt();
         if !(nn > 0.0 && nn.is_finite()) {
             return Err(BridgeError::NoConvergence("degenerate volume gradient"));
         }
         let n = (gr.0 / nn, gr.1 / nn);
         let mut t = (-n.1, n.0);
-        let flip = match t_prev {
+        let flip = match self.t_prev {
             Some(tp) => t.0 * tp.0 + t.1 * tp.1 < 0.0,
-            // Opening the gap from contact reduces the filling angle.
+            None if self.grow => t.0 < 0.0,
             None => t.0 > 0.0,
         };
         if flip {
             t = (-t.0, -t.1);
         }
-        let mut dl = step0;
-        let mut next = None;
+        let step0 = cv.opts.continuation_step;
+        let mut dl = if self.adaptive {
+            (2.0 * self.dl).min(step0)
+        } else {
+            step0
+        };
         for _ in 0..12 {
             match cv.correct((x.0 + dl * t.0, x.1 + dl * t.1), n, nn) {
-                Ok(ok) => {
-                    next = Some(ok);
-                    break;
-                }
+                Ok((x, shot)) => return Ok(Some((dl, Step { t, x, shot }))),
                 Err(_) => dl *= 0.5,
             }
         }
-        let (xn, shn) = next.ok_or(BridgeError::NoConvergence("continuation step"))?;
+        Ok(None)
+    }
+
+    fn accept(&mut self, t: (f64, f64), xn: (f64, f64)) {
+        self.x = xn;
+        self.t_prev = Some(t);
+    }
+}
+
+/// The contact bridge of volume `v` where [`direct_contact`] fails (large bridges, whose
+/// contact on sphere 2 passes into other charts): the contact bridge of a volume 10ᵏ times
+/// smaller that it can solve, then the contact bridges of growing volume up to `v`.
+fn contact_by_continuation(
+    v: f64,
+    r: f64,
+    theta: f64,
+    opts: &Options,
+) -> Result<(Shot, Chart), BridgeError> {
+    let mut v0 = v;
+    let start = loop {
+        v0 *= 0.1;
+        if v0 < 1e-3 * v {
+            return Err(BridgeError::NoConvergence("contact solution"));
+        }
+        if let Ok(sh) = direct_contact(v0, r, theta, opts) {
+            break sh;
+        }
+    };
+    let cv = Curve {
+        chart: Chart::SPHERE1,
+        fixed: Fixed::Contact,
+        v,
+        r,
+        theta,
+        sd: start.delta1,
+        su: start.u.abs().max(1.0),
+        opts,
+    };
+    let mut walk = Walk::new(cv, &start, true, true);
+    let (mut prev, mut last) = (None, start);
+    for _ in 0..2000 {
+        let Step {
+            t,
+            x: xn,
+            shot: shn,
+        } = walk.step(&last, prev.as_ref(), r)?;
+        if shn.volume >= v {
+            // V = v between `last` and `shn`.
+            let cv = walk.cv;
+            let sh = cv.crossing(
+                walk.x,
+                xn,
+                |sh| sh.volume / v - 1.0,
+                (last.volume / v - 1.0, shn.volume / v - 1.0),
+                1e-15,
+            )?;
+            return Ok((sh, cv.chart));
+        }
+        if shn.volume <= last.volume {
+            return Err(BridgeError::OutOfDomain(
+                "volume above the largest contact bridge (the contact bridges' volume peaks)",
+            ));
+        }
+        walk.accept(t, xn);
+        prev = Some(last);
+        last = shn;
+    }
+    Err(BridgeError::NoConvergence("contact solution: continuation"))
+}
+
+/// The branch at fixed volume `v` from the contact bridge `contact` (solved in `chart`).
+fn branch_from(
+    contact: Shot,
+    chart: Chart,
+    v: f64,
+    r: f64,
+    theta: f64,
+    opts: &Options,
+) -> Result<StableBranch, BridgeError> {
+    let su = contact.u.abs().max(1.0);
+    let cv = Curve {
+        chart,
+        fixed: Fixed::Volume,
+        v,
+        r,
+        theta,
+        sd: chart.delta(&contact),
+        su,
+        opts,
+    };
+    let mut walk = Walk::new(cv, &contact, false, chart != Chart::SPHERE1);
+    let mut points = vec![contact];
+    let mut charts = vec![chart];
+    for _ in 0..2000 {
         let last = *points.last().expect("non-empty");
+        let prev = (points.len() > 1).then(|| points[points.len() - 2]);
+        let Step {
+            t,
+            x: xn,
+            shot: shn,
+        } = walk.step(&last, prev.as_ref(), r)?;
+        let (cv, x) = (walk.cv, walk.x);
         if shn.gap <= last.gap && points.len() > 1 {
             // Passed the fold: maximise S on the chart through the last point along t.
             let prev = points[points.len() - 2];
@@ -679,8 +1107,10 @@ pub fn stable_branch(
                 if shot.gap > last.gap && p < 0.0 {
                     // The maximum lies before `last`: drop `last`, keep S increasing.
                     points.pop();
+                    charts.pop();
                 }
                 points.push(fold_shot);
+                charts.push(cv.chart);
             }
             return Ok(StableBranch {
                 volume: v,
@@ -692,7 +1122,7 @@ pub fn stable_branch(
                     shot: fold_shot,
                 },
                 points,
-                sd,
+                charts,
                 su,
             });
         }
@@ -702,8 +1132,8 @@ pub fn stable_branch(
             ));
         }
         points.push(shn);
-        x = xn;
-        t_prev = Some(t);
+        charts.push(cv.chart);
+        walk.accept(t, xn);
     }
     Err(BridgeError::NoConvergence(
         "continuation did not reach the fold",
@@ -769,46 +1199,55 @@ pub fn shot_on_branch(
     branch: &StableBranch,
     opts: &Options,
 ) -> Result<Option<Shot>, BridgeError> {
+    Ok(locate(s, branch, opts)?.map(|(sh, _)| sh))
+}
+
+/// [`shot_on_branch`] with the chart the shot was solved in.
+fn locate(
+    s: f64,
+    branch: &StableBranch,
+    opts: &Options,
+) -> Result<Option<(Shot, Chart)>, BridgeError> {
     check_gap(s)?;
     let pts = &branch.points;
+    let charts = &branch.charts;
     if s > branch.fold.gap {
         return Ok(None);
     }
     if s == 0.0 {
-        return Ok(Some(branch.contact));
+        return Ok(Some((branch.contact, charts[0])));
     }
     // First segment [k, k+1] with S_k ≤ s ≤ S_{k+1} (S strictly increases along `points`).
     let k = pts.partition_point(|p| p.gap < s);
     if k == 0 {
         // s lies within rounding of the contact solution's own (≈ 0) gap.
-        return Ok(Some(branch.contact));
+        return Ok(Some((branch.contact, charts[0])));
     }
     if k >= pts.len() || pts[k].gap == s {
-        return Ok(Some(pts[k.min(pts.len() - 1)]));
+        let k = k.min(pts.len() - 1);
+        return Ok(Some((pts[k], charts[k])));
     }
     let (a, b) = (pts[k - 1], pts[k]);
+    // The segment was traced in the chart of its end point.
+    let chart = charts[k];
     let cv = Curve {
+        chart,
+        fixed: Fixed::Volume,
         v: branch.volume,
         r: branch.ratio,
         theta: branch.theta,
-        sd: branch.sd,
+        sd: chart.delta(&branch.contact),
         su: branch.su,
         opts,
     };
-    let (xa, xb) = (cv.x_of(&a), cv.x_of(&b));
-    let len = ((xb.0 - xa.0) * (xb.0 - xa.0) + (xb.1 - xa.1) * (xb.1 - xa.1)).sqrt();
-    let t = ((xb.0 - xa.0) / len, (xb.1 - xa.1) / len);
-    let dg = cv.normal_derivative(xa, t)?;
-    let p = brent_root(
-        |p| cv.chart(xa, t, dg, p).map(|sh| sh.gap - s),
-        0.0,
-        len,
-        a.gap - s,
-        b.gap - s,
+    let sh = cv.crossing(
+        cv.x_of(&a),
+        cv.x_of(&b),
+        |sh| sh.gap - s,
+        (a.gap - s, b.gap - s),
         1e-14,
-        200,
     )?;
-    cv.chart(xa, t, dg, p).map(Some)
+    Ok(Some((sh, chart)))
 }
 
 /// As [`solve`], on a traced branch (tables reuse it), with the step-doubling check.
@@ -817,12 +1256,19 @@ pub fn solve_on_branch(
     branch: &StableBranch,
     opts: &Options,
 ) -> Result<Option<Bridge>, BridgeError> {
-    let Some(sh) = shot_on_branch(s, branch, opts)? else {
+    let Some((sh, chart)) = locate(s, branch, opts)? else {
         return Ok(None);
     };
     let mut b = to_bridge(sh);
     if opts.check_convergence {
-        let fine = shoot(sh.u, sh.delta1, branch.ratio, branch.theta, 2 * opts.steps)?;
+        let fine = shoot_in(
+            chart,
+            sh.u,
+            chart.delta(&sh),
+            branch.ratio,
+            branch.theta,
+            2 * opts.steps,
+        )?;
         let e = ((fine.gap - sh.gap).abs() / crate::math::cbrt(sh.volume))
             .max((fine.volume - sh.volume).abs() / sh.volume)
             .max((fine.force_contact2 - sh.force_contact2).abs() / sh.force_contact1);
