@@ -1,5 +1,5 @@
 //! Bridge laws against exact or independently computed answers.
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 use wetgran::cli::bridge::{compute, Args};
 use wetgran::step::liquid::laws::bridge_table::{
     BeyondFold, BridgeTable, TableGrid, DEFAULT_THETA,
@@ -777,38 +777,230 @@ fn table_covers_the_run_range_at_equal_radii() {
     }
 }
 
+/// A branch traced from contact to the fold, with the checks every branch must pass: the contact
+/// bridge at S = 0, an open fold at the branch's volume, the three force methods agreeing.
+fn checked_branch(th: f64, r: f64, v: f64) -> yl::StableBranch {
+    let case = format!("θ = {th}°, r = {r}, V = {v}");
+    let br = yl::stable_branch(v, r, f64::to_radians(th), &Options::default())
+        .unwrap_or_else(|e| panic!("{case}: {e}"));
+    assert!(
+        br.contact.gap.abs() < 1e-9,
+        "{case}: contact S {}",
+        br.contact.gap
+    );
+    assert!(br.fold.gap > 0.0, "{case}");
+    let f = br.fold.shot;
+    assert!(
+        (f.volume / v - 1.0).abs() < 1e-9,
+        "{case}: fold V {}",
+        f.volume
+    );
+    assert!(
+        f.force_discrepancy() < 1e-6,
+        "{case}: {}",
+        f.force_discrepancy()
+    );
+    br
+}
+
 #[test]
 fn solver_domain_contact_angles_and_ratios() {
-    // θ = 0–40° and r = 0.2–1: the branch is traced from contact to the fold. Before the
-    // solver fixes, equal spheres failed at θ ≥ 25–30° (also r = 0.9999), θ = 20° at V ≈ 3e-5,
-    // and r = 0.5 at V = 0.1 for θ ≠ 5°.
-    let o = Options::default();
-    let mut cases = Vec::new();
+    // θ = 0–40°, r = 0.2–1, V = 1e-5 … 0.1: every branch is traced from contact to the fold
+    // (≈ 8 s in release). Before the solver's charts, r = 0.2 failed at V = 0.1 (and at 0.01
+    // for θ ≥ 30°), r = 0.5 at V = 0.1 for θ ≥ 35°, and contacts past sphere 2's equator were
+    // rejected.
+    let mut past_equator = Vec::new();
     for th in [0.0, 10.0, 20.0, 25.0, 30.0, 35.0, 40.0] {
-        for r in [0.5, 0.999, 0.9999, 1.0] {
+        for r in [0.2, 0.5, 0.999, 0.9999, 1.0] {
             for v in [1e-5, 3e-5, 1e-3, 0.01, 0.1] {
-                // r = 0.5, V = 0.1 at θ ≥ 25°: still outside (see lian1993's validity).
-                if !(r == 0.5 && v == 0.1 && th >= 25.0) {
-                    cases.push((th, r, v));
+                let br = checked_branch(th, r, v);
+                if br.contact.delta2 > FRAC_PI_2 {
+                    past_equator.push((th, r, v));
                 }
             }
         }
-        for v in [1e-5, 1e-3] {
-            cases.push((th, 0.2, v));
+    }
+    // r = 0.2 at V = 0.1 wets sphere 2 past its equator at contact (δ2 = 102–110°), at every θ.
+    assert_eq!(past_equator.len(), 7, "{past_equator:?}");
+    assert!(past_equator.iter().all(|&(_, r, v)| r == 0.2 && v == 0.1));
+    // Large bridges at θ = 5° up to V = 0.5 (r = 0.5 at V = 0.5: δ2 = 92° at contact).
+    for r in [0.5, 0.6, 0.7] {
+        for v in [0.13, 0.2, 0.3, 0.4, 0.5] {
+            let br = checked_branch(5.0, r, v);
+            assert_eq!(br.contact.delta2 > FRAC_PI_2, r == 0.5 && v == 0.5);
         }
     }
     // θ = 0, equal spheres, V = 1e-7: the contact lies within a fraction of a step of ψ = 90°.
-    cases.push((0.0, 1.0, 1e-7));
-    for (th, r, v) in cases {
-        let br = yl::stable_branch(v, r, f64::to_radians(th), &o)
-            .unwrap_or_else(|e| panic!("θ = {th}°, r = {r}, V = {v}: {e}"));
-        assert!(br.contact.gap.abs() < 1e-9);
-        assert!(br.fold.gap > 0.0);
-        let f = br.fold.shot;
-        assert!(
-            (f.volume / v - 1.0).abs() < 1e-9,
-            "θ = {th}, r = {r}, V = {v}"
-        );
-        assert!(f.force_discrepancy() < 1e-6, "θ = {th}, r = {r}, V = {v}");
+    checked_branch(0.0, 1.0, 1e-7);
+}
+
+/// The meridian of `sh` integrated again, independently of the solver: as a graph ρ(z),
+/// ρ'' = (1 + ρ'²)/ρ + u(1 + ρ'²)^{3/2}, by RK4 in z with `n` steps from sphere 1's contact line
+/// (ρ = sin δ1, ρ' = tan(δ1 + θ − 90°)) to the z of sphere 2's. Returns ρ and ψ there, the volume
+/// π∫ρ² dz − caps, the largest deviation of the first integral ρ cos ψ + (u/2)ρ² from the
+/// contact-line force F*, and the meridian's smallest clearance from the two spheres (distance
+/// to a centre minus the radius, over the interior points).
+fn meridian_by_quadrature(
+    sh: &yl::Shot,
+    r: f64,
+    theta: f64,
+    n: usize,
+) -> (f64, f64, f64, f64, f64) {
+    use libm::{atan, cos, sin, sqrt, tan};
+    let u = sh.u;
+    let zc2 = 1.0 + r + sh.gap;
+    let (z1, z2) = (cos(sh.delta1), zc2 - r * cos(sh.delta2));
+    let f = |y: [f64; 3]| {
+        let q = 1.0 + y[1] * y[1];
+        [y[1], q / y[0] + u * q * sqrt(q), y[0] * y[0]]
+    };
+    let first_integral = |y: [f64; 3]| y[0] / sqrt(1.0 + y[1] * y[1]) + 0.5 * u * y[0] * y[0];
+    let clearance = |z: f64, rho: f64| {
+        (sqrt(z * z + rho * rho) - 1.0).min(sqrt((z - zc2) * (z - zc2) + rho * rho) - r)
+    };
+    let h = (z2 - z1) / n as f64;
+    let mut y = [sin(sh.delta1), tan(sh.delta1 + theta - FRAC_PI_2), 0.0];
+    let (mut dev, mut clear): (f64, f64) = (0.0, f64::INFINITY);
+    for i in 0..n {
+        let add =
+            |a: [f64; 3], k: [f64; 3], c: f64| [a[0] + c * k[0], a[1] + c * k[1], a[2] + c * k[2]];
+        let k1 = f(y);
+        let k2 = f(add(y, k1, 0.5 * h));
+        let k3 = f(add(y, k2, 0.5 * h));
+        let k4 = f(add(y, k3, h));
+        for j in 0..3 {
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        dev = dev.max((first_integral(y) - sh.force_contact1).abs());
+        if i + 1 < n {
+            clear = clear.min(clearance(z1 + (i + 1) as f64 * h, y[0]));
+        }
     }
+    let cap = |rad: f64, d: f64| PI * rad.powi(3) * (1.0 - cos(d)).powi(2) * (2.0 + cos(d)) / 3.0;
+    let volume = PI * y[2] - cap(1.0, sh.delta1) - cap(r, sh.delta2);
+    (y[0], atan(y[1]), volume, dev, clear)
+}
+
+#[test]
+fn past_equator_bridges_independent_checks() {
+    for &(th, r, v) in &[(5.0, 0.5, 0.5), (20.0, 0.2, 0.1), (40.0, 0.2, 0.1)] {
+        let theta = f64::to_radians(th);
+        let br = yl::stable_branch(v, r, theta, &Options::default()).unwrap();
+        // A bridge past the equator with an open gap: 1 % of the way to the fold.
+        let s = 0.01 * br.fold.gap;
+        for sh in [
+            br.contact,
+            yl::shot_on_branch(s, &br, &Options::default())
+                .unwrap()
+                .unwrap(),
+        ] {
+            let case = format!("θ = {th}°, r = {r}, V = {v}, S = {}", sh.gap);
+            assert!(
+                sh.delta2 > FRAC_PI_2,
+                "{case}: δ2 = {}",
+                sh.delta2.to_degrees()
+            );
+            // The same meridian by quadrature as a graph ρ(z) ends on sphere 2 at the contact
+            // angle, holds the same volume, keeps its first integral (the force) and stays out of
+            // both spheres: sphere 2 does not cut the meridian traced before the contact.
+            let (rho2, psi2, vol, dev, clear) = meridian_by_quadrature(&sh, r, theta, 20_000);
+            assert!(
+                (rho2 - r * libm::sin(sh.delta2)).abs() < 1e-8,
+                "{case}: ρ2 {rho2}"
+            );
+            assert!(
+                (psi2 - (FRAC_PI_2 - theta - sh.delta2)).abs() < 1e-7,
+                "{case}: ψ2 {psi2}"
+            );
+            assert!((vol / v - 1.0).abs() < 1e-8, "{case}: V {vol}");
+            assert!(
+                dev < 1e-8 * sh.force_contact1.abs(),
+                "{case}: first integral {dev}"
+            );
+            assert!(clear > 0.0, "{case}: clearance {clear}");
+        }
+        // Twice the RK4 steps: the same branch to 1e-8.
+        let fine = yl::stable_branch(
+            v,
+            r,
+            theta,
+            &Options {
+                steps: 128,
+                ..Options::default()
+            },
+        )
+        .unwrap();
+        assert!((fine.contact.delta2 / br.contact.delta2 - 1.0).abs() < 1e-8);
+        assert!((fine.contact.u - br.contact.u).abs() < 1e-8 * br.contact.u.abs().max(1.0));
+        assert!((fine.fold.gap / br.fold.gap - 1.0).abs() < 1e-8);
+        // Near the fold the bridge has a neck again: gorge and contact-line forces agree.
+        let b = yl::solve_on_branch(0.9 * br.fold.gap, &br, &Options::default())
+            .unwrap()
+            .unwrap();
+        let g = b.force_gorge.expect("neck");
+        assert!(
+            ((g - b.force) / b.force).abs() < 1e-8,
+            "gorge {g} vs {}",
+            b.force
+        );
+        assert!(b.delta2 < FRAC_PI_2);
+    }
+}
+
+#[test]
+fn catenoid_shot_from_sphere_2_past_its_equator() {
+    // θ = 0, u = 0: the meridian is a catenoid ρ = a cosh t, z = z0 + a t, tan ψ = sinh t, with
+    // ρ cos ψ = a. Shot from sphere 2 (radius r) at δ2 > 90°: ψ2 = δ2 − 90°, a = r sin²δ2; it
+    // meets sphere 1 (θ = 0: ρ = cos ψ) where cosh t = 1/√a, with cos δ1 = sin ψ = tanh t. (Such a
+    // catenoid overlaps the spheres, S < 0, so it is no physical bridge; the shot's geometry,
+    // volume and forces are those of the closed form all the same.)
+    use libm::{acosh, asinh, atan, cos, sin, sinh, sqrt, tan, tanh};
+    let chart = yl::Chart {
+        start: yl::Start::Sphere2,
+        root: yl::Root::Rising,
+    };
+    for (r, d2deg) in [(0.5, 100.0), (0.8, 120.0), (0.3, 95.0)] {
+        let d2 = f64::to_radians(d2deg);
+        let sh = yl::shoot_in(chart, 0.0, d2, r, 0.0, 64).unwrap();
+        let a = r * sin(d2) * sin(d2);
+        let t2 = asinh(tan(d2 - FRAC_PI_2));
+        let t1 = acosh(1.0 / sqrt(a));
+        let d1 = FRAC_PI_2 - atan(sinh(t1));
+        let gap = r * cos(d2) + a * (t1 - t2) + tanh(t1) - r - 1.0;
+        let w = |t: f64| t / 2.0 + libm::sinh(2.0 * t) / 4.0;
+        let cap =
+            |rad: f64, d: f64| PI * rad.powi(3) * (1.0 - cos(d)).powi(2) * (2.0 + cos(d)) / 3.0;
+        let vol = PI * a.powi(3) * (w(t1) - w(t2)) - cap(r, d2) - cap(1.0, d1);
+        let case = format!("r = {r}, δ2 = {d2deg}°");
+        assert!(
+            (sh.delta1 - d1).abs() < 1e-9,
+            "{case}: δ1 {} vs {d1}",
+            sh.delta1
+        );
+        assert!((sh.gap - gap).abs() < 1e-9, "{case}: S {} vs {gap}", sh.gap);
+        assert!(
+            (sh.volume - vol).abs() < 1e-8 * vol.abs(),
+            "{case}: V {} vs {vol}",
+            sh.volume
+        );
+        assert!((sh.force_contact1 - a).abs() < 1e-9 && (sh.force_contact2 - a).abs() < 1e-9);
+        assert!(
+            sh.neck_radius.is_none(),
+            "{case}: the neck is behind sphere 2"
+        );
+    }
+}
+
+#[test]
+fn cli_answers_a_bridge_past_the_equator() {
+    // r = 0.2, V = 0.1, θ = 20°: δ2 = 105° at contact.
+    let v = compute(&args(0.1, 0.0, 0.2, 20.0)).unwrap();
+    assert_eq!(v["exists"], true);
+    assert!(v["half_angles_deg"][1].as_f64().unwrap() > 90.0);
+    let fold = v["rupture_gap"].as_f64().unwrap();
+    assert!(fold > 0.3, "{fold}");
+    let mid = compute(&args(0.1, 0.5 * fold, 0.2, 20.0)).unwrap();
+    assert_eq!(mid["exists"], true);
+    let d = solve(0.1, 0.5 * fold, 0.2, f64::to_radians(20.0));
+    assert_eq!(mid["force"].as_f64().unwrap(), d.force);
 }
