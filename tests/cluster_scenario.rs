@@ -128,3 +128,44 @@ fn pores_fill_under_shear_reproducibly() {
     let (t, _) = shear_with(2, None, SHEAR_FILLED, filled);
     assert_eq!(a, t, "two threads");
 }
+
+/// The events of the condensation (the wetting step) are recorded, after the wetting record,
+/// and replay bit for bit from the keyframe before that step: trimers forming and pores
+/// filling while the liquid goes in.
+#[test]
+fn condensation_events_are_recorded_and_replay() {
+    let sc = wetgran::scenario::Scenario::load_with_overrides(
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/clusters_small.toml"
+        )),
+        &[
+            "phases.shear.stop.max_steps=1".to_string(),
+            "liquid.liquid_content=0.05".to_string(),
+            "liquid.pore_filling=\"fill\"".to_string(),
+        ],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let dir = temp_dir("condensation-events");
+    let out = wetgran::run::Runner::new(sc, &dir)
+        .unwrap()
+        .run(&Default::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(out.finished);
+    let log = wetgran::io::event_log::read(&dir.join(wetgran::io::event_log::FILE_NAME)).unwrap();
+    use wetgran::step::events::Criterion;
+    let wet = &log.records[0];
+    assert_eq!(wet.criterion, Criterion::Wetting);
+    let in_step: Vec<_> = log.records.iter().filter(|r| r.step == wet.step).collect();
+    let first = |c: Criterion| in_step.iter().find(|r| r.criterion == c).copied();
+    let i1 = first(Criterion::I1).expect("trimers form while the liquid goes in");
+    let fill = [Criterion::I2, Criterion::I3, Criterion::I4]
+        .into_iter()
+        .find_map(first)
+        .expect("pores fill while the liquid goes in");
+    for r in [i1, fill, *in_step.last().unwrap()] {
+        let back = wetgran::cli::replay::replay(&dir, r.id).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(back.record.id, r.id);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

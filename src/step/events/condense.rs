@@ -8,22 +8,24 @@
 //! d1 drains throats, d3 ruptures). The last round is scaled to put in exactly what is left.
 //! The loop fills pore bodies (i2–i4) and drains them (d2) as in any step; with
 //! `liquid.pore_filling = "stop"` (pores kept empty) condensation instead stops where a
-//! pore-filling criterion holds, reporting the liquid content reached. Its events are applied
-//! silently; the wetting record then shows the liquid as condensed.
+//! pore-filling criterion holds, reporting the liquid content reached. Its events are recorded
+//! like any other, after the wetting record (which shows the seeds): between two of them the
+//! structures grow by the rounds' increments, so a reader of the log sees a structure's volume
+//! rise without a record only within the step the liquid went in.
 
 use super::{imbibition, sweeps, Context, Resolver, Rules, State};
 use crate::step::liquid::laws::BridgeError;
 
 /// Runs the rounds until `st.liq.pending` is condensed or a pore-filling criterion holds
-/// (then `st.stats.imbibition` is set).
+/// (then `st.stats.imbibition` is set). Returns whether it stopped before an event (replay).
 pub fn condense(
     cx: &Context,
     st: &mut State,
     rules: &mut Rules,
     res: &mut Resolver,
-) -> Result<(), BridgeError> {
+) -> Result<bool, BridgeError> {
     let Some(laws) = &cx.laws else {
-        return Ok(());
+        return Ok(false);
     };
     let p = &cx.world.particles;
     let r = p.radius.iter().sum::<f64>() / p.len() as f64;
@@ -70,19 +72,21 @@ pub fn condense(
             c.pressure = dp;
             c.clamp = clamp;
         }
-        sweeps(cx, st, rules, res)?;
+        if sweeps(cx, st, rules, res)? {
+            return Ok(true);
+        }
         st.owners.build(laws.pores.shared_topology(), st.liq, &[]);
         let stop = cx.liquid.clusters.pore_filling == crate::params::PoreFilling::Stop;
         if let Some(mut hit) = imbibition::first(cx, st)?.filter(|_| stop) {
             let put_in = st.liq.volume();
             hit.liquid_content = (v_void > 0.0).then_some(put_in / v_void);
             st.stats.imbibition = Some(hit);
-            return Ok(());
+            return Ok(false);
         }
         st.stats.condense_rounds += 1;
     }
     // What is in the structures now is what was put in (the last round's shares differ from
     // W_c·V_void by round-off only).
     st.liq.total = st.liq.volume();
-    Ok(())
+    Ok(false)
 }

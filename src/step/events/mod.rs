@@ -173,11 +173,8 @@ pub struct Resolver<'a> {
     step: u64,
     order: u32,
     stopped: bool,
-    /// Events applied so far (also while silent).
+    /// Events applied so far.
     applied: u32,
-    /// Silent: events are applied but neither recorded nor numbered (the condensation of the
-    /// liquid put in, which the wetting record then shows as a whole).
-    silent: bool,
 }
 
 impl<'a> Resolver<'a> {
@@ -191,14 +188,13 @@ impl<'a> Resolver<'a> {
             order: 0,
             stopped: false,
             applied: 0,
-            silent: false,
         }
     }
 
     /// Whether the next event may be applied: false (and the stage stops) when replay asked
     /// to stop just before it.
     fn proceed(&mut self) -> bool {
-        self.stopped = !self.silent && self.stop == Some(self.order);
+        self.stopped = self.stop == Some(self.order);
         !self.stopped
     }
 
@@ -209,7 +205,7 @@ impl<'a> Resolver<'a> {
         liq: &Liquid,
         criterion: Criterion,
     ) -> Option<&'e mut Event> {
-        (self.recording && !self.silent).then(|| {
+        self.recording.then(|| {
             event.reset(liq.next_event, self.step, self.order, criterion);
             event
         })
@@ -218,9 +214,6 @@ impl<'a> Resolver<'a> {
     /// The event is applied: its record (if any) goes to the sink, its id is used.
     fn close(&mut self, event: &Event, liq: &mut Liquid) {
         self.applied += 1;
-        if self.silent {
-            return;
-        }
         if self.recording {
             self.sink.record(event);
         }
@@ -345,17 +338,8 @@ fn stages(
         event: &mut s.event,
     };
     if how.wetted {
-        if st.liq.pending > 0.0 {
-            // The liquid put in condenses into the seeded bridges, silently (the wetting
-            // record shows the result).
-            res.silent = true;
-            let r = condense::condense(&cx, &mut st, &mut rules, &mut res);
-            res.silent = false;
-            r?;
-            if st.stats.imbibition.is_some() {
-                return Ok(false);
-            }
-        }
+        // The wetting record: the films and the bridges put in (for a liquid content, the
+        // seeds, which then grow by condensation).
         if !res.proceed() {
             return Ok(true);
         }
@@ -363,6 +347,17 @@ fn stages(
             record::wetting(&cx, st.liq, e);
         }
         res.close(rules.event, st.liq);
+        if st.liq.pending > 0.0 {
+            // The liquid put in condenses into the seeded bridges in rounds; the events of
+            // each round's instability loop are recorded like any other (between them the
+            // structures grow by the rounds' increments).
+            if condense::condense(&cx, &mut st, &mut rules, &mut res)? {
+                return Ok(true);
+            }
+            if st.stats.imbibition.is_some() {
+                return Ok(false);
+            }
+        }
     }
     if sweeps(&cx, &mut st, &mut rules, &mut res)? {
         return Ok(true);
