@@ -147,12 +147,7 @@ fn condensation_events_are_recorded_and_replay() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let dir = temp_dir("condensation-events");
-    let out = wetgran::run::Runner::new(sc, &dir)
-        .unwrap()
-        .run(&Default::default())
-        .unwrap_or_else(|e| panic!("{e}"));
-    assert!(out.finished);
-    let log = wetgran::io::event_log::read(&dir.join(wetgran::io::event_log::FILE_NAME)).unwrap();
+    let log = run_logged(sc, &dir);
     use wetgran::step::events::Criterion;
     let wet = &log.records[0];
     assert_eq!(wet.criterion, Criterion::Wetting);

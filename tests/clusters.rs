@@ -242,12 +242,7 @@ fn cluster_events_replay_and_have_a_history() {
     }
     let sc = wetgran::scenario::Scenario::parse(&s.phase("go", 30).toml(), "feed-run").unwrap();
     let dir = temp_dir("cluster-events");
-    let out = wetgran::run::Runner::new(sc, &dir)
-        .unwrap()
-        .run(&Default::default())
-        .unwrap_or_else(|e| panic!("{e}"));
-    assert!(out.finished);
-    let log = wetgran::io::event_log::read(&dir.join(wetgran::io::event_log::FILE_NAME)).unwrap();
+    let log = run_logged(sc, &dir);
     use wetgran::step::events::Criterion;
     let i1 = log
         .records

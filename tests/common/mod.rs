@@ -40,6 +40,19 @@ pub fn with_laws<T>(
     f(&wetgran::step::liquid::pressure::Laws::new(l, pores, table))
 }
 
+/// Runs `sc` to its end into the fresh folder `dir` and reads its event log.
+pub fn run_logged(
+    sc: wetgran::scenario::Scenario,
+    dir: &std::path::Path,
+) -> wetgran::io::event_log::EventLog {
+    let out = wetgran::run::Runner::new(sc, dir)
+        .unwrap()
+        .run(&Default::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(out.finished);
+    wetgran::io::event_log::read(&dir.join(wetgran::io::event_log::FILE_NAME)).unwrap()
+}
+
 pub fn network(w: &World) -> &wetgran::world::Network {
     w.liquid
         .as_ref()
