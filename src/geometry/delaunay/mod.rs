@@ -214,6 +214,14 @@ impl Triangulation {
         self.edges.binary_search(&key).ok().map(|i| i as u32)
     }
 
+    /// The three edge ids of face `f`, in the order (v0v1, v0v2, v1v2) of its sorted vertices
+    /// (a face's edges are edges of the triangulation by construction; [`NONE`] otherwise).
+    pub fn face_edges(&self, f: u32) -> [u32; 3] {
+        let [a, b, c] = self.faces[f as usize];
+        let e = |x, y| self.find_edge(x, y).unwrap_or(NONE);
+        [e(a, b), e(a, c), e(b, c)]
+    }
+
     /// Id of the face with vertices `a`, `b`, `c` (any order), by binary search.
     pub fn find_face(&self, a: u32, b: u32, c: u32) -> Option<u32> {
         let mut key = [a, b, c];

@@ -29,10 +29,7 @@ pub struct Owners {
 
 /// The three edges of face `f` (ids), in the order (v0v1, v0v2, v1v2) of its sorted vertices.
 pub fn face_edges(topo: &Triangulation, f: u32) -> [u32; 3] {
-    let [a, b, c] = topo.faces[f as usize];
-    // A face's edges are edges of the triangulation by construction.
-    let e = |x, y| topo.find_edge(x, y).unwrap_or(NONE);
-    [e(a, b), e(a, c), e(b, c)]
+    topo.face_edges(f)
 }
 
 impl Owners {

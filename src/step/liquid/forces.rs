@@ -55,7 +55,7 @@ pub fn capillary_forces(
             let body = Body::of(c);
             members.clear();
             for &f in &c.faces {
-                for e in face_edge_ids(topo, f) {
+                for e in topo.face_edges(f) {
                     let [a, b] = topo.edges[e as usize];
                     members.push((contact_key(a, b), e));
                 }
@@ -96,13 +96,6 @@ pub fn capillary_forces(
     world.coupling.pair_forces = forces;
     world.coupling.meniscus_forces = body_forces;
     Ok(())
-}
-
-/// The three edge ids of face `f`.
-fn face_edge_ids(topo: &Triangulation, f: u32) -> [u32; 3] {
-    let [a, b, c] = topo.faces[f as usize];
-    let e = |x, y| topo.find_edge(x, y).unwrap_or(0);
-    [e(a, b), e(a, c), e(b, c)]
 }
 
 /// Whether every cell around edge `e` is a filled cell of `body` (a hull edge never is: gas

@@ -54,11 +54,6 @@ pub struct EdgeBridge {
 pub struct Side {
     /// Meniscus apex height above the throat plane (may be negative; NaN without a meniscus).
     pub h_men: f64,
-    /// Cylinder volume π R_cyl² max(H_men, 0).
-    pub v_cyl: f64,
-    /// Cylinder volume of the same meniscus bounding a filled cell: π R_cyl² H_men with
-    /// H_men down to −R_men (and −R_men where no meniscus exists, below the entry radius).
-    pub v_cyl_open: f64,
 }
 
 /// The liquid body of a cluster: its filled faces and filled cells (both sorted).
@@ -285,25 +280,14 @@ impl<'a> Laws<'a> {
         )?)
     }
 
-    /// One side of face `f` at radius `r_men`: apex height (NaN without a meniscus) and the
-    /// cylinder volume.
+    /// One side of face `f` at radius `r_men`: its apex height (NaN without a meniscus); the
+    /// volumes are [`super::body::Prepared`]'s.
     pub fn side(&self, world: &World, f: u32, r_men: f64) -> Side {
-        let h = match self.meniscus(world, f, r_men) {
+        let h_men = match self.meniscus(world, f, r_men) {
             Ok(Some(m)) => m.h_men,
             _ => f64::NAN,
         };
-        let area = self.cylinder_area(f);
-        let v_cyl = if h > 0.0 { area * h } else { 0.0 };
-        let v_cyl_open = if h.is_nan() {
-            -area * r_men
-        } else {
-            area * h.max(-r_men)
-        };
-        Side {
-            h_men: h,
-            v_cyl,
-            v_cyl_open,
-        }
+        Side { h_men }
     }
 
     /// V_c(ΔP) of a cluster's body (liquid_model.md §4).
